@@ -1,0 +1,165 @@
+//! Neighbour search: an O(N) cell list (the one the solver uses) and an O(N²) reference
+//! beside it that the tests compare against (as splashsurf does).
+
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Neighbours of every particle in compressed-row form: the neighbours of particle `i` are
+/// `indices[offsets[i]..offsets[i + 1]]`, in ascending order, `i` itself excluded, and every
+/// `j` with `|r_j − r_i| ≤ re` included (pairs exactly at `re` too).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct NeighborList {
+    pub offsets: Vec<u32>,
+    pub indices: Vec<u32>,
+}
+
+impl NeighborList {
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Total number of (directed) pairs.
+    pub fn pair_count(&self) -> usize {
+        self.indices.len()
+    }
+}
+
+/// Particles handled per parallel task. Fixed, so that the work split (and with it every
+/// result) is the same on any number of threads.
+const CHUNK: usize = 256;
+
+/// The O(N²) reference: every pair is tested. Slow and obviously correct.
+pub fn reference_search(pos: &[DVec2], re: f64) -> NeighborList {
+    let re2 = re * re;
+    let mut list = NeighborList { offsets: vec![0], indices: Vec::new() };
+    for (i, pi) in pos.iter().enumerate() {
+        for (j, pj) in pos.iter().enumerate() {
+            if i != j && (*pj - *pi).length_squared() <= re2 {
+                list.indices.push(j as u32);
+            }
+        }
+        list.offsets.push(list.indices.len() as u32);
+    }
+    list
+}
+
+/// A uniform grid of square cells of side `re` over the particles' bounding box; the
+/// particles are bucketed with a counting sort, so that a search visits the 3×3 cells
+/// around each particle only.
+#[derive(Default)]
+pub struct CellList {
+    origin: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+impl CellList {
+    fn rebuild(&mut self, pos: &[DVec2], re: f64) {
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for p in pos {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if pos.is_empty() {
+            lo = DVec2::ZERO;
+            hi = DVec2::ZERO;
+        }
+        self.origin = lo;
+        self.cell = re;
+        self.nx = ((hi.x - lo.x) / re) as usize + 1;
+        self.ny = ((hi.y - lo.y) / re) as usize + 1;
+        let cells = self.nx * self.ny;
+        let mut cell_of = std::mem::take(&mut self.cell_of);
+        cell_of.clear();
+        cell_of.extend(pos.iter().map(|p| self.cell_index(*p) as u32));
+        self.cell_of = cell_of;
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.sorted.clear();
+        self.sorted.resize(pos.len(), 0);
+        let mut fill = self.cell_start.clone();
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            self.sorted[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+    }
+
+    #[inline]
+    fn cell_coords(&self, p: DVec2) -> (usize, usize) {
+        let cx = (((p.x - self.origin.x) / self.cell) as usize).min(self.nx - 1);
+        let cy = (((p.y - self.origin.y) / self.cell) as usize).min(self.ny - 1);
+        (cx, cy)
+    }
+
+    #[inline]
+    fn cell_index(&self, p: DVec2) -> usize {
+        let (cx, cy) = self.cell_coords(p);
+        cy * self.nx + cx
+    }
+
+    /// Rebuilds the grid for `pos` and writes the neighbours within `re` into `out`,
+    /// in parallel. `pos` must be finite (the solver checks that first).
+    pub fn search(&mut self, pos: &[DVec2], re: f64, out: &mut NeighborList) {
+        self.rebuild(pos, re);
+        let re2 = re * re;
+        let this = &*self;
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..pos.len())
+            .collect::<Vec<_>>()
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut counts = Vec::with_capacity(chunk.len());
+                let mut found = Vec::with_capacity(chunk.len() * 32);
+                for &i in chunk {
+                    let start = found.len();
+                    let pi = pos[i];
+                    let (cx, cy) = this.cell_coords(pi);
+                    for y in cy.saturating_sub(1)..=(cy + 1).min(this.ny - 1) {
+                        for x in cx.saturating_sub(1)..=(cx + 1).min(this.nx - 1) {
+                            let c = y * this.nx + x;
+                            let cell = &this.sorted
+                                [this.cell_start[c] as usize..this.cell_start[c + 1] as usize];
+                            for &j in cell {
+                                if j as usize != i && (pos[j as usize] - pi).length_squared() <= re2 {
+                                    found.push(j);
+                                }
+                            }
+                        }
+                    }
+                    found[start..].sort_unstable();
+                    counts.push((found.len() - start) as u32);
+                }
+                (counts, found)
+            })
+            .collect();
+        out.offsets.clear();
+        out.indices.clear();
+        out.offsets.push(0);
+        let mut total = 0u32;
+        for (counts, found) in &chunks {
+            for &c in counts {
+                total += c;
+                out.offsets.push(total);
+            }
+            out.indices.extend_from_slice(found);
+        }
+    }
+}

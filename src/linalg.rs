@@ -1,0 +1,238 @@
+//! The pressure Poisson equation's linear algebra: a symmetric positive definite matrix in
+//! compressed-row storage (nalgebra-sparse's `CsrMatrix`) and a preconditioned conjugate
+//! gradient with an incomplete Cholesky IC(0) preconditioner (ICCG, the MPS standard) or a
+//! Jacobi one.
+//!
+//! Every reduction here runs in a fixed order, so the result is bit-identical on any
+//! number of threads.
+
+use nalgebra_sparse::CsrMatrix;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preconditioner {
+    /// Incomplete Cholesky with the sparsity of the matrix itself.
+    #[default]
+    IncompleteCholesky,
+    /// The diagonal.
+    Jacobi,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct PcgSettings {
+    /// Stop when ‖b − A x‖ ≤ tolerance · ‖b‖.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub preconditioner: Preconditioner,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PcgReport {
+    pub iterations: usize,
+    /// ‖b − A x‖ / ‖b‖ at exit (0 when b = 0).
+    pub relative_residual: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PcgError {
+    #[error(
+        "conjugate gradient did not converge: relative residual {relative_residual:.3e} after {iterations} iterations"
+    )]
+    NotConverged { iterations: usize, relative_residual: f64 },
+    #[error("conjugate gradient broke down (pᵀAp = {0:.3e}): the matrix is not positive definite")]
+    Breakdown(f64),
+}
+
+/// The lower triangle L of an IC(0) factorisation A ≈ L Lᵀ, in compressed rows with the
+/// diagonal stored last in each row.
+struct IncompleteCholesky {
+    offsets: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+impl IncompleteCholesky {
+    fn factor(a: &CsrMatrix<f64>) -> Self {
+        let n = a.nrows();
+        let (ao, ac, av) = (a.row_offsets(), a.col_indices(), a.values());
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut cols: Vec<usize> = Vec::with_capacity(av.len() / 2 + n);
+        let mut vals: Vec<f64> = Vec::with_capacity(av.len() / 2 + n);
+        offsets.push(0);
+        for i in 0..n {
+            let row_start = cols.len();
+            let mut diag = 0.0;
+            for idx in ao[i]..ao[i + 1] {
+                let k = ac[idx];
+                if k > i {
+                    break;
+                }
+                if k == i {
+                    diag = av[idx];
+                    break;
+                }
+                // L_ik = (a_ik − Σ_{j<k} L_ij L_kj) / L_kk over the common pattern.
+                let (ks, ke) = (offsets[k], offsets[k + 1] - 1);
+                let mut s = av[idx];
+                let (mut p, mut q) = (row_start, ks);
+                while p < cols.len() && q < ke {
+                    match cols[p].cmp(&cols[q]) {
+                        std::cmp::Ordering::Less => p += 1,
+                        std::cmp::Ordering::Greater => q += 1,
+                        std::cmp::Ordering::Equal => {
+                            s -= vals[p] * vals[q];
+                            p += 1;
+                            q += 1;
+                        }
+                    }
+                }
+                cols.push(k);
+                vals.push(s / vals[ke]);
+            }
+            let sum_sq: f64 = vals[row_start..].iter().map(|v| v * v).sum();
+            let pivot = diag - sum_sq;
+            // IC(0) cannot break down on the M-matrices of the PPE; should rounding make a
+            // pivot non-positive anyway, fall back to the diagonal for that row.
+            let l_ii = if pivot > 1e-12 * diag.abs() {
+                pivot.sqrt()
+            } else {
+                vals.truncate(row_start);
+                cols.truncate(row_start);
+                diag.abs().max(f64::MIN_POSITIVE).sqrt()
+            };
+            cols.push(i);
+            vals.push(l_ii);
+            offsets.push(cols.len());
+        }
+        Self { offsets, cols, vals }
+    }
+
+    /// z = (L Lᵀ)⁻¹ r.
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let n = r.len();
+        // Forward: L y = r.
+        for i in 0..n {
+            let (s, e) = (self.offsets[i], self.offsets[i + 1] - 1);
+            let mut acc = r[i];
+            for idx in s..e {
+                acc -= self.vals[idx] * z[self.cols[idx]];
+            }
+            z[i] = acc / self.vals[e];
+        }
+        // Backward: Lᵀ x = y, column-oriented over the rows of L.
+        for i in (0..n).rev() {
+            let (s, e) = (self.offsets[i], self.offsets[i + 1] - 1);
+            z[i] /= self.vals[e];
+            let zi = z[i];
+            for idx in s..e {
+                z[self.cols[idx]] -= self.vals[idx] * zi;
+            }
+        }
+    }
+}
+
+enum Precond {
+    Ic(IncompleteCholesky),
+    Jacobi(Vec<f64>),
+}
+
+impl Precond {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match self {
+            Precond::Ic(ic) => ic.apply(r, z),
+            Precond::Jacobi(inv) => {
+                for ((z, r), d) in z.iter_mut().zip(r).zip(inv) {
+                    *z = r * d;
+                }
+            }
+        }
+    }
+}
+
+/// y = A x.
+pub fn spmv(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
+    let (ao, ac, av) = (a.row_offsets(), a.col_indices(), a.values());
+    for (i, yi) in y.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for idx in ao[i]..ao[i + 1] {
+            acc += av[idx] * x[ac[idx]];
+        }
+        *yi = acc;
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Solves A x = b for a symmetric positive definite A, starting from the `x` it is given
+/// (the solver passes the last step's pressure: a warm start).
+pub fn solve_pcg(
+    a: &CsrMatrix<f64>,
+    b: &[f64],
+    x: &mut [f64],
+    settings: &PcgSettings,
+) -> Result<PcgReport, PcgError> {
+    let n = b.len();
+    assert_eq!(a.nrows(), n);
+    assert_eq!(x.len(), n);
+    let b_norm = dot(b, b).sqrt();
+    if n == 0 || b_norm == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return Ok(PcgReport { iterations: 0, relative_residual: 0.0 });
+    }
+    let precond = match settings.preconditioner {
+        Preconditioner::IncompleteCholesky => Precond::Ic(IncompleteCholesky::factor(a)),
+        Preconditioner::Jacobi => Precond::Jacobi(
+            a.diagonal_as_csr()
+                .triplet_iter()
+                .fold(vec![1.0; n], |mut d, (i, _, v)| {
+                    d[i] = if *v != 0.0 { 1.0 / v } else { 1.0 };
+                    d
+                }),
+        ),
+    };
+    let mut r = vec![0.0; n];
+    spmv(a, x, &mut r);
+    for (ri, bi) in r.iter_mut().zip(b) {
+        *ri = bi - *ri;
+    }
+    let target = settings.tolerance * b_norm;
+    let mut r_norm = dot(&r, &r).sqrt();
+    if r_norm <= target {
+        return Ok(PcgReport { iterations: 0, relative_residual: r_norm / b_norm });
+    }
+    let mut z = vec![0.0; n];
+    precond.apply(&r, &mut z);
+    let mut p = z.clone();
+    let mut q = vec![0.0; n];
+    let mut rz = dot(&r, &z);
+    for it in 1..=settings.max_iterations {
+        spmv(a, &p, &mut q);
+        let pq = dot(&p, &q);
+        if pq <= 0.0 || !pq.is_finite() {
+            return Err(PcgError::Breakdown(pq));
+        }
+        let alpha = rz / pq;
+        for i in 0..n {
+            x[i] += alpha * p[i];
+            r[i] -= alpha * q[i];
+        }
+        r_norm = dot(&r, &r).sqrt();
+        if r_norm <= target {
+            return Ok(PcgReport { iterations: it, relative_residual: r_norm / b_norm });
+        }
+        precond.apply(&r, &mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for i in 0..n {
+            p[i] = z[i] + beta * p[i];
+        }
+    }
+    Err(PcgError::NotConverged {
+        iterations: settings.max_iterations,
+        relative_residual: r_norm / b_norm,
+    })
+}

@@ -1,0 +1,35 @@
+//! The solid–liquid coupling of Gotoh & Fredsøe (2000): the local solid concentration (22)
+//! and the mixture viscosity (20)–(23) after Owen (1969) and Choi & Chung (1983).
+
+use crate::kernel::weight;
+use glam::DVec2;
+
+/// c = Σ_j δ_sj w(|r_j − x|) / Σ_j w(|r_j − x|) over the liquid and solid particles `j`
+/// within `re` of the point `x`; `is_solid(j)` is δ_sj, and `None` leaves `j` out (walls are
+/// neither phase). Returns `None` where no particle of either phase is in reach.
+#[inline]
+pub fn concentration_at(
+    x: DVec2,
+    candidates: impl Iterator<Item = usize>,
+    pos: &[DVec2],
+    phase_of: impl Fn(usize) -> Option<bool>,
+    re: f64,
+) -> Option<f64> {
+    let (mut solid, mut all) = (0.0, 0.0);
+    for j in candidates {
+        if let Some(is_solid) = phase_of(j) {
+            let w = weight((pos[j] - x).length(), re);
+            all += w;
+            if is_solid {
+                solid += w;
+            }
+        }
+    }
+    (all > 0.0).then(|| solid / all)
+}
+
+/// ν_mix = ν / sqrt(1 + (ρ_s / ρ_l) c)  (eq. 23 as SPEC.md restates it).
+#[inline]
+pub fn mixture_viscosity(nu: f64, density_ratio: f64, c: f64) -> f64 {
+    nu / (1.0 + density_ratio * c).sqrt()
+}

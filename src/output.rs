@@ -1,0 +1,225 @@
+//! Data writers: consumers of the solver stream that write what a run produced as files
+//! other tools read (CSV, JSON). Each flushes at every frame, so whatever a run had
+//! written stays readable if it stops early.
+
+use crate::solver::StepStats;
+use crate::stream::{Consumer, Frame, Outcome, RunEnd};
+use anyhow::Context;
+use serde::Serialize;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
+    let f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    Ok(BufWriter::new(f))
+}
+
+/// Makes `dir` and checks that files can be written in it, before a run starts.
+pub fn prepare_output_dir(dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    let probe = dir.join(".sediment-mps-write-test");
+    File::create(&probe)
+        .and_then(|mut f| f.write_all(b"ok"))
+        .with_context(|| format!("cannot write into the output directory {}", dir.display()))?;
+    std::fs::remove_file(&probe).ok();
+    Ok(())
+}
+
+/// `steps.csv`: one line per solver step.
+pub struct StepLog {
+    path: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl StepLog {
+    pub const HEADER: &'static str =
+        "step,time_s,dt_s,v_max_m_s,ppe_iterations,ppe_residual,ppe_unknowns,free_surface,liquid,solid,wall";
+
+    pub fn create(path: &Path) -> anyhow::Result<Self> {
+        let mut out = create(path)?;
+        writeln!(out, "{}", Self::HEADER)?;
+        Ok(Self { path: path.to_path_buf(), out })
+    }
+}
+
+impl Consumer for StepLog {
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        writeln!(
+            self.out,
+            "{},{:.9},{:.6e},{:.6e},{},{:.3e},{},{},{},{},{}",
+            s.step,
+            s.time,
+            s.dt,
+            s.v_max,
+            s.ppe_iterations,
+            s.ppe_residual,
+            s.ppe_unknowns,
+            s.free_surface,
+            s.liquid,
+            s.solid,
+            s.wall
+        )
+        .with_context(|| format!("cannot write {}", self.path.display()))
+    }
+    fn on_frame(&mut self, _frame: &Frame) -> anyhow::Result<()> {
+        self.out.flush().with_context(|| format!("cannot write {}", self.path.display()))
+    }
+    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
+        self.out.flush().with_context(|| format!("cannot write {}", self.path.display()))
+    }
+}
+
+/// `probes.csv`: the concentration (22) at each probe, one line per frame.
+pub struct ProbeLog {
+    path: PathBuf,
+    out: BufWriter<File>,
+    header_written: bool,
+}
+
+impl ProbeLog {
+    pub fn create(path: &Path) -> anyhow::Result<Self> {
+        Ok(Self { path: path.to_path_buf(), out: create(path)?, header_written: false })
+    }
+}
+
+impl Consumer for ProbeLog {
+    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+        let ctx = || format!("cannot write {}", self.path.display());
+        if !self.header_written {
+            let names: Vec<String> = f.probes.iter().map(|p| format!("c_{}", p.name)).collect();
+            writeln!(self.out, "time_s,step{}{}", if names.is_empty() { "" } else { "," }, names.join(","))
+                .with_context(ctx)?;
+            self.header_written = true;
+        }
+        write!(self.out, "{:.6},{}", f.time, f.step).with_context(ctx)?;
+        for p in &f.probes {
+            write!(self.out, ",{:.6}", p.concentration).with_context(ctx)?;
+        }
+        writeln!(self.out).with_context(ctx)?;
+        self.out.flush().with_context(ctx)
+    }
+}
+
+/// Writes one frame's particles as CSV (id, kind, position, velocity, pressure, n, c, surface).
+pub fn write_particles_csv(path: &Path, f: &Frame) -> anyhow::Result<()> {
+    let mut out = create(path)?;
+    writeln!(out, "# t = {} s, step {}", f.time, f.step)?;
+    writeln!(out, "id,kind,x_m,y_m,u_m_s,v_m_s,pressure_pa,number_density,concentration,free_surface")?;
+    for i in 0..f.pos.len() {
+        writeln!(
+            out,
+            "{},{},{:.6},{:.6},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{}",
+            i,
+            f.kind[i].name(),
+            f.pos[i].x,
+            f.pos[i].y,
+            f.vel[i].x,
+            f.vel[i].y,
+            f.pressure[i],
+            f.number_density[i],
+            f.concentration[i],
+            u8::from(f.free_surface[i])
+        )?;
+    }
+    out.flush().with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// What `summary.json` says of a run.
+#[derive(Serialize)]
+pub struct Summary<'a> {
+    pub program: &'static str,
+    pub version: &'static str,
+    pub scenario: &'a str,
+    pub scenario_file: &'a str,
+    pub threads: usize,
+    #[serde(flatten)]
+    pub outcome: &'a Outcome,
+    pub steps: u64,
+    pub end_time_s: f64,
+    pub wall_seconds: f64,
+    pub particles: Counts,
+    pub ppe_iterations_mean: f64,
+    pub ppe_iterations_max: usize,
+    pub timings: &'a crate::pipeline::TimingReport,
+}
+
+#[derive(Serialize, Default, Clone, Copy)]
+pub struct Counts {
+    pub liquid: usize,
+    pub solid: usize,
+    pub wall: usize,
+}
+
+/// At the end: `summary.json`, and the particles of the last state (`final_state.csv`) or,
+/// for a failed run, of the last good one (`last_good_state.csv`).
+pub struct SummaryWriter {
+    pub dir: PathBuf,
+    pub scenario: String,
+    pub scenario_file: String,
+    pub threads: usize,
+    last_frame: Option<Arc<Frame>>,
+    counts: Counts,
+    iter_sum: u64,
+    iter_max: usize,
+    steps: u64,
+}
+
+impl SummaryWriter {
+    pub fn new(dir: &Path, scenario: &str, scenario_file: &str, threads: usize) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            scenario: scenario.to_string(),
+            scenario_file: scenario_file.to_string(),
+            threads,
+            last_frame: None,
+            counts: Counts::default(),
+            iter_sum: 0,
+            iter_max: 0,
+            steps: 0,
+        }
+    }
+}
+
+impl Consumer for SummaryWriter {
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.counts = Counts { liquid: s.liquid, solid: s.solid, wall: s.wall };
+        self.iter_sum += s.ppe_iterations as u64;
+        self.iter_max = self.iter_max.max(s.ppe_iterations);
+        self.steps += 1;
+        Ok(())
+    }
+    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+        self.last_frame = Some(Arc::new(f.clone()));
+        Ok(())
+    }
+    fn on_end(&mut self, end: &RunEnd) -> anyhow::Result<()> {
+        let summary = Summary {
+            program: env!("CARGO_PKG_NAME"),
+            version: env!("CARGO_PKG_VERSION"),
+            scenario: &self.scenario,
+            scenario_file: &self.scenario_file,
+            threads: self.threads,
+            outcome: &end.outcome,
+            steps: end.steps,
+            end_time_s: end.time,
+            wall_seconds: end.wall_seconds,
+            particles: self.counts,
+            ppe_iterations_mean: self.iter_sum as f64 / self.steps.max(1) as f64,
+            ppe_iterations_max: self.iter_max,
+            timings: &end.timings,
+        };
+        let path = self.dir.join("summary.json");
+        let mut out = create(&path)?;
+        serde_json::to_writer_pretty(&mut out, &summary)?;
+        writeln!(out)?;
+        out.flush().with_context(|| format!("cannot write {}", path.display()))?;
+        if let Some(f) = &end.last_good {
+            write_particles_csv(&self.dir.join("last_good_state.csv"), f)?;
+        } else if let Some(f) = &self.last_frame {
+            write_particles_csv(&self.dir.join("final_state.csv"), f)?;
+        }
+        Ok(())
+    }
+}

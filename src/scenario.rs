@@ -1,0 +1,572 @@
+//! Scenarios are data: TOML files (schema in `assets/scenarios/README.md`) that say what
+//! the tank holds and how the model is set. This module reads and checks them and builds
+//! the solver's parameters and initial state. Every error names the file, the field and
+//! what is wrong with it.
+
+use crate::linalg::Preconditioner;
+use crate::solver::{Gate, Kind, NO_GATE, Params, Particles, Stabilization, State};
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The paper's case, embedded so that the main command works from any folder.
+pub const GOTOH_FREDSOE_2000: &str = include_str!("../assets/scenarios/gotoh-fredsoe-2000.toml");
+
+/// The scenarios shipped in `assets/scenarios/`, by name.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("gotoh-fredsoe-2000", GOTOH_FREDSOE_2000),
+    ("hydrostatic", include_str!("../assets/scenarios/hydrostatic.toml")),
+    ("dam-break", include_str!("../assets/scenarios/dam-break.toml")),
+];
+
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{file}: cannot read the scenario: {source}")]
+    Io { file: String, source: std::io::Error },
+    #[error("{file}: {message}")]
+    Parse { file: String, message: String },
+    #[error("{file}: field `{field}`: {problem}")]
+    Invalid { file: String, field: String, problem: String },
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub physics: Physics,
+    #[serde(default)]
+    pub time: Time,
+    #[serde(default)]
+    pub stabilization: StabilizationSpec,
+    #[serde(default)]
+    pub ppe: PpeSpec,
+    #[serde(default)]
+    pub limits: Limits,
+    pub tank: Tank,
+    #[serde(default)]
+    pub blocks: Vec<FluidBlock>,
+    #[serde(default)]
+    pub walls: Vec<WallBlock>,
+    #[serde(default)]
+    pub gates: Vec<GateBlock>,
+    #[serde(default)]
+    pub probes: Vec<Probe>,
+    #[serde(default)]
+    pub output: Output,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    /// Particle size d0 (m), both phases.
+    pub d0: f64,
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 2],
+    /// Kinematic viscosity ν of the liquid (m²/s).
+    #[serde(default = "default_viscosity")]
+    pub viscosity: f64,
+    #[serde(default = "default_rho_l")]
+    pub density_liquid: f64,
+    #[serde(default = "default_rho_s")]
+    pub density_solid: f64,
+    #[serde(default = "default_re_small")]
+    pub re_number_density: f64,
+    #[serde(default = "default_re_small")]
+    pub re_gradient: f64,
+    #[serde(default = "default_re_large")]
+    pub re_viscous: f64,
+    #[serde(default = "default_re_large")]
+    pub re_ppe_laplacian: f64,
+    #[serde(default = "default_beta")]
+    pub surface_beta: f64,
+}
+
+fn default_gravity() -> [f64; 2] {
+    [0.0, -9.81]
+}
+fn default_viscosity() -> f64 {
+    1.0e-6
+}
+fn default_rho_l() -> f64 {
+    1000.0
+}
+fn default_rho_s() -> f64 {
+    2650.0
+}
+fn default_re_small() -> f64 {
+    2.1
+}
+fn default_re_large() -> f64 {
+    3.1
+}
+fn default_beta() -> f64 {
+    0.97
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Time {
+    /// Simulated time at which the run starts (s); negative to let the tank settle before
+    /// the gates open at t = 0.
+    pub start: f64,
+    /// Default end time (s); `--until` overrides it.
+    pub end: f64,
+    /// α_dt of (13).
+    pub courant: f64,
+    pub max_dt: f64,
+    pub min_dt: f64,
+}
+
+impl Default for Time {
+    fn default() -> Self {
+        Self { start: 0.0, end: 1.0, courant: 0.1, max_dt: 1.0e-3, min_dt: 1.0e-7 }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilizationSpec {
+    pub negative_pressure_clamp: bool,
+    pub source_relaxation: f64,
+    pub compressibility: f64,
+    pub collision_distance: f64,
+    pub collision_restitution: f64,
+}
+
+impl Default for StabilizationSpec {
+    fn default() -> Self {
+        Self {
+            negative_pressure_clamp: true,
+            source_relaxation: 0.2,
+            compressibility: 0.45e-9,
+            collision_distance: 0.5,
+            collision_restitution: 0.2,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpeSpec {
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub preconditioner: Preconditioner,
+}
+
+impl Default for PpeSpec {
+    fn default() -> Self {
+        Self { tolerance: 1.0e-8, max_iterations: 2000, preconditioner: Preconditioner::IncompleteCholesky }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// A fluid speed above this (m/s) stops the run as a blow-up.
+    pub max_speed: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self { max_speed: 50.0 }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    /// Inner width (m); the tank's inside is 0 ≤ x ≤ width.
+    pub width: f64,
+    /// Height of the side walls (m) from the bottom at y = 0; particles above it have left.
+    pub height: f64,
+    /// Layers of wall particles at the sides and the bottom; must exceed the largest re.
+    #[serde(default = "default_layers")]
+    pub wall_layers: u32,
+}
+
+fn default_layers() -> u32 {
+    4
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BlockPhase {
+    Liquid,
+    Solid,
+    /// Solid and liquid particles at random lattice sites in the given solid fraction.
+    Mixture,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlock {
+    pub phase: BlockPhase,
+    /// [x_min, x_max] (m).
+    pub x: [f64; 2],
+    /// [y_min, y_max] (m).
+    pub y: [f64; 2],
+    /// For `mixture`: fraction of the block's particles that are solid.
+    pub solid_fraction: Option<f64>,
+    /// For `mixture`: seed of the random placement.
+    pub seed: Option<u64>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallBlock {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateBlock {
+    pub x: [f64; 2],
+    pub y: [f64; 2],
+    /// Time (s) at which the gate's wall particles are removed.
+    pub open_at: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    pub name: String,
+    pub x: f64,
+    pub y: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Simulated time between frames (s): probe samples and the frames consumers get.
+    pub interval: f64,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Self { interval: 0.01 }
+    }
+}
+
+/// A scenario ready to run.
+pub struct Setup {
+    pub params: Params,
+    pub state: State,
+    pub probes: Vec<Probe>,
+    pub output_interval: f64,
+    pub end_time: f64,
+}
+
+impl Scenario {
+    /// Reads a scenario from a file path, or a built-in one by name.
+    pub fn load(spec: &str) -> Result<(Scenario, String), ScenarioError> {
+        if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == spec) {
+            let file = format!("<built-in {name}>");
+            return Ok((Self::from_toml(text, &file)?, file));
+        }
+        let path = PathBuf::from(spec);
+        Self::from_file(&path).map(|s| (s, path.display().to_string()))
+    }
+
+    pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
+        Self::from_toml(&text, &file)
+    }
+
+    /// Parses and checks a scenario; `file` names it in errors.
+    pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+        let scenario: Scenario = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse { file: file.to_string(), message: e.to_string().trim_end().to_string() })?;
+        scenario.validate(file)?;
+        Ok(scenario)
+    }
+
+    /// Checks what the types cannot: signs, ranges, geometry.
+    pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
+        let bad = |field: &str, problem: String| ScenarioError::Invalid {
+            file: file.to_string(),
+            field: field.to_string(),
+            problem,
+        };
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(bad(field, format!("must be a positive number, got {v}"))) }
+        };
+        let ph = &self.physics;
+        positive("physics.d0", ph.d0)?;
+        positive("physics.density_liquid", ph.density_liquid)?;
+        positive("physics.density_solid", ph.density_solid)?;
+        if !(ph.viscosity.is_finite() && ph.viscosity >= 0.0) {
+            return Err(bad("physics.viscosity", format!("must be zero or positive, got {}", ph.viscosity)));
+        }
+        if !ph.gravity.iter().all(|g| g.is_finite()) {
+            return Err(bad("physics.gravity", "must be two finite numbers".into()));
+        }
+        for (field, re) in [
+            ("physics.re_number_density", ph.re_number_density),
+            ("physics.re_gradient", ph.re_gradient),
+            ("physics.re_viscous", ph.re_viscous),
+            ("physics.re_ppe_laplacian", ph.re_ppe_laplacian),
+        ] {
+            if !(re.is_finite() && re > 1.0 && re < 10.0) {
+                return Err(bad(field, format!("must lie between 1 and 10 (in multiples of d0), got {re}")));
+            }
+        }
+        if !(ph.surface_beta > 0.0 && ph.surface_beta < 1.0) {
+            return Err(bad("physics.surface_beta", format!("must lie in (0, 1), got {}", ph.surface_beta)));
+        }
+        let t = &self.time;
+        if !t.start.is_finite() {
+            return Err(bad("time.start", "must be a finite number".into()));
+        }
+        if !(t.end.is_finite() && t.end > t.start) {
+            return Err(bad("time.end", format!("must be later than time.start = {}, got {}", t.start, t.end)));
+        }
+        positive("time.courant", t.courant)?;
+        positive("time.max_dt", t.max_dt)?;
+        positive("time.min_dt", t.min_dt)?;
+        if t.min_dt > t.max_dt {
+            return Err(bad("time.min_dt", format!("must not exceed time.max_dt = {}", t.max_dt)));
+        }
+        let st = &self.stabilization;
+        if !(st.source_relaxation > 0.0 && st.source_relaxation <= 1.0) {
+            return Err(bad("stabilization.source_relaxation", format!("must lie in (0, 1], got {}", st.source_relaxation)));
+        }
+        if !(st.compressibility.is_finite() && st.compressibility >= 0.0) {
+            return Err(bad("stabilization.compressibility", format!("must be zero or positive, got {}", st.compressibility)));
+        }
+        if !(st.collision_distance >= 0.0 && st.collision_distance < 1.0) {
+            return Err(bad("stabilization.collision_distance", format!("must lie in [0, 1) d0, got {}", st.collision_distance)));
+        }
+        if !(0.0..=1.0).contains(&st.collision_restitution) {
+            return Err(bad("stabilization.collision_restitution", format!("must lie in [0, 1], got {}", st.collision_restitution)));
+        }
+        if !(self.ppe.tolerance > 0.0 && self.ppe.tolerance < 1.0) {
+            return Err(bad("ppe.tolerance", format!("must lie in (0, 1), got {}", self.ppe.tolerance)));
+        }
+        if self.ppe.max_iterations == 0 {
+            return Err(bad("ppe.max_iterations", "must be at least 1".into()));
+        }
+        positive("limits.max_speed", self.limits.max_speed)?;
+        positive("tank.width", self.tank.width)?;
+        positive("tank.height", self.tank.height)?;
+        let largest_re = ph.re_number_density.max(ph.re_gradient).max(ph.re_viscous).max(ph.re_ppe_laplacian);
+        if (self.tank.wall_layers as f64) < largest_re {
+            return Err(bad(
+                "tank.wall_layers",
+                format!(
+                    "{} layers are thinner than the largest influence radius {largest_re} d0; the wall must be thicker",
+                    self.tank.wall_layers
+                ),
+            ));
+        }
+        positive("output.interval", self.output.interval)?;
+
+        // Geometry: every block inside the tank, on the d0 lattice, and no two overlapping.
+        let mut rects: Vec<(String, [f64; 2], [f64; 2])> = Vec::new();
+        let d0 = ph.d0;
+        let check_rect = |field: &str, x: [f64; 2], y: [f64; 2]| -> Result<(), ScenarioError> {
+            for (axis, r, hi) in [("x", x, self.tank.width), ("y", y, self.tank.height)] {
+                let f = format!("{field}.{axis}");
+                if !(r[0].is_finite() && r[1].is_finite() && r[1] > r[0]) {
+                    return Err(bad(&f, format!("must be [min, max] with min < max, got [{}, {}]", r[0], r[1])));
+                }
+                let tol = 1e-9 * hi.max(1.0);
+                if r[0] < -tol || r[1] > hi + tol {
+                    return Err(bad(
+                        &f,
+                        format!("[{}, {}] lies outside the tank (0 to {hi} m along {axis})", r[0], r[1]),
+                    ));
+                }
+                let cells = (r[1] - r[0]) / d0;
+                if (cells - cells.round()).abs() > 1e-6 {
+                    return Err(bad(
+                        &f,
+                        format!("its length {} m is not a whole number of particle sizes d0 = {d0} m", r[1] - r[0]),
+                    ));
+                }
+            }
+            Ok(())
+        };
+        for (i, b) in self.blocks.iter().enumerate() {
+            let field = format!("blocks[{i}]");
+            check_rect(&field, b.x, b.y)?;
+            match b.phase {
+                BlockPhase::Mixture => {
+                    let f = b.solid_fraction.ok_or_else(|| {
+                        bad(&format!("{field}.solid_fraction"), "a mixture block needs a solid_fraction".into())
+                    })?;
+                    if !(0.0..=1.0).contains(&f) {
+                        return Err(bad(&format!("{field}.solid_fraction"), format!("must lie in [0, 1], got {f}")));
+                    }
+                }
+                _ => {
+                    if b.solid_fraction.is_some() || b.seed.is_some() {
+                        return Err(bad(
+                            &format!("{field}.solid_fraction"),
+                            "solid_fraction and seed are for mixture blocks only".into(),
+                        ));
+                    }
+                }
+            }
+            rects.push((field, b.x, b.y));
+        }
+        for (i, w) in self.walls.iter().enumerate() {
+            let field = format!("walls[{i}]");
+            check_rect(&field, w.x, w.y)?;
+            rects.push((field, w.x, w.y));
+        }
+        for (i, g) in self.gates.iter().enumerate() {
+            let field = format!("gates[{i}]");
+            check_rect(&field, g.x, g.y)?;
+            if !g.open_at.is_finite() {
+                return Err(bad(&format!("{field}.open_at"), "must be a finite time".into()));
+            }
+            rects.push((field, g.x, g.y));
+        }
+        let eps = 1e-9 * d0;
+        for a in 0..rects.len() {
+            for b in a + 1..rects.len() {
+                let (ra, rb) = (&rects[a], &rects[b]);
+                let overlap = ra.1[0] < rb.1[1] - eps
+                    && rb.1[0] < ra.1[1] - eps
+                    && ra.2[0] < rb.2[1] - eps
+                    && rb.2[0] < ra.2[1] - eps;
+                if overlap {
+                    return Err(bad(&rb.0, format!("overlaps {}", ra.0)));
+                }
+            }
+        }
+        let mut names = std::collections::HashSet::new();
+        for (i, p) in self.probes.iter().enumerate() {
+            let field = format!("probes[{i}]");
+            if !(p.x.is_finite() && p.x >= 0.0 && p.x <= self.tank.width) {
+                return Err(bad(&format!("{field}.x"), format!("{} m lies outside the tank (0 to {} m)", p.x, self.tank.width)));
+            }
+            if !(p.y.is_finite() && p.y >= 0.0 && p.y <= self.tank.height) {
+                return Err(bad(&format!("{field}.y"), format!("{} m lies outside the tank (0 to {} m)", p.y, self.tank.height)));
+            }
+            if p.name.trim().is_empty() || !names.insert(p.name.clone()) {
+                return Err(bad(&format!("{field}.name"), format!("must be a unique, non-empty name, got {:?}", p.name)));
+            }
+        }
+        Ok(())
+    }
+
+    /// The solver's parameters.
+    pub fn params(&self) -> Params {
+        let ph = &self.physics;
+        let layers = self.tank.wall_layers as f64 * ph.d0;
+        // Room above the side walls for splashes before a particle counts as lost.
+        let headroom = 0.5 * self.tank.height;
+        Params {
+            d0: ph.d0,
+            gravity: DVec2::from(ph.gravity),
+            viscosity: ph.viscosity,
+            density_liquid: ph.density_liquid,
+            density_solid: ph.density_solid,
+            re_number_density: ph.re_number_density,
+            re_gradient: ph.re_gradient,
+            re_viscous: ph.re_viscous,
+            re_ppe_laplacian: ph.re_ppe_laplacian,
+            surface_beta: ph.surface_beta,
+            courant: self.time.courant,
+            max_dt: self.time.max_dt,
+            min_dt: self.time.min_dt,
+            max_speed: self.limits.max_speed,
+            stabilization: Stabilization {
+                negative_pressure_clamp: self.stabilization.negative_pressure_clamp,
+                source_relaxation: self.stabilization.source_relaxation,
+                compressibility: self.stabilization.compressibility,
+                collision_distance: self.stabilization.collision_distance,
+                collision_restitution: self.stabilization.collision_restitution,
+            },
+            ppe_tolerance: self.ppe.tolerance,
+            ppe_max_iterations: self.ppe.max_iterations,
+            ppe_preconditioner: self.ppe.preconditioner,
+            domain: [DVec2::new(-layers, -layers), DVec2::new(self.tank.width + layers, self.tank.height + headroom)],
+        }
+    }
+
+    /// Particles on the centres of the d0 cells of the rectangle.
+    fn lattice(d0: f64, x: [f64; 2], y: [f64; 2]) -> impl Iterator<Item = DVec2> {
+        let nx = ((x[1] - x[0]) / d0).round() as i64;
+        let ny = ((y[1] - y[0]) / d0).round() as i64;
+        (0..ny).flat_map(move |j| {
+            (0..nx).map(move |i| DVec2::new(x[0] + (i as f64 + 0.5) * d0, y[0] + (j as f64 + 0.5) * d0))
+        })
+    }
+
+    /// Builds the initial state: fluid blocks first, then the tank walls, wall blocks and gates.
+    pub fn setup(&self) -> Setup {
+        let d0 = self.physics.d0;
+        let mut parts = Particles::default();
+        for b in &self.blocks {
+            let sites: Vec<DVec2> = Self::lattice(d0, b.x, b.y).collect();
+            let mut kinds = vec![
+                match b.phase {
+                    BlockPhase::Solid => Kind::Solid,
+                    _ => Kind::Liquid,
+                };
+                sites.len()
+            ];
+            if b.phase == BlockPhase::Mixture {
+                // Exactly round(f N) solid sites, chosen by a seeded Fisher–Yates shuffle.
+                let n_solid = (b.solid_fraction.unwrap_or(0.0) * sites.len() as f64).round() as usize;
+                let mut order: Vec<usize> = (0..sites.len()).collect();
+                let mut rng = SplitMix64(b.seed.unwrap_or(0));
+                for i in (1..order.len()).rev() {
+                    let j = (rng.next() % (i as u64 + 1)) as usize;
+                    order.swap(i, j);
+                }
+                for &i in &order[..n_solid] {
+                    kinds[i] = Kind::Solid;
+                }
+            }
+            for (p, k) in sites.into_iter().zip(kinds) {
+                parts.push(p, k, NO_GATE);
+            }
+        }
+        let (w, h) = (self.tank.width, self.tank.height);
+        let t = self.tank.wall_layers as f64 * d0;
+        for (x, y) in [([-t, 0.0], [-t, h]), ([w, w + t], [-t, h]), ([0.0, w], [-t, 0.0])] {
+            for p in Self::lattice(d0, x, y) {
+                parts.push(p, Kind::Wall, NO_GATE);
+            }
+        }
+        for wb in &self.walls {
+            for p in Self::lattice(d0, wb.x, wb.y) {
+                parts.push(p, Kind::Wall, NO_GATE);
+            }
+        }
+        let mut gates = Vec::new();
+        for (g, gb) in self.gates.iter().enumerate() {
+            for p in Self::lattice(d0, gb.x, gb.y) {
+                parts.push(p, Kind::Wall, g as u32);
+            }
+            gates.push(Gate { open_at: gb.open_at, open: false });
+        }
+        Setup {
+            params: self.params(),
+            state: State { time: self.time.start, step: 0, particles: parts, gates },
+            probes: self.probes.clone(),
+            output_interval: self.output.interval,
+            end_time: self.time.end,
+        }
+    }
+}
+
+/// Steele, Lea & Flood's SplitMix64: small, fast and the same on every platform.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+}

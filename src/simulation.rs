@@ -1,0 +1,144 @@
+//! The solver thread: steps the solver, publishes frames at a fixed rate of simulated time
+//! (SPlisHSPlasH-style, not every n steps) and ends with a [`RunEnd`]. The headless run
+//! and the window share it.
+
+use crate::scenario::{Probe, Setup};
+use crate::solver::{Solver, State};
+use crate::stream::{Broadcaster, Frame, Message, Outcome, ProbeSample, RunEnd};
+use glam::DVec2;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+/// A snapshot of `state` with the probe readings.
+pub fn make_frame(solver: &Solver, state: &State, probes: &[Probe]) -> Frame {
+    let p = &state.particles;
+    Frame {
+        time: state.time,
+        step: state.step,
+        pos: p.pos.clone(),
+        vel: p.vel.clone(),
+        pressure: p.pressure.clone(),
+        kind: p.kind.clone(),
+        free_surface: p.free_surface.clone(),
+        number_density: p.number_density.clone(),
+        concentration: p.concentration.clone(),
+        probes: probes
+            .iter()
+            .map(|pr| ProbeSample {
+                name: pr.name.clone(),
+                x: pr.x,
+                y: pr.y,
+                concentration: solver.concentration_at_point(state, DVec2::new(pr.x, pr.y)),
+            })
+            .collect(),
+    }
+}
+
+/// One run of the solver from a scenario's setup to `end_time`.
+pub struct Simulation {
+    pub solver: Solver,
+    pub state: State,
+    pub probes: Vec<Probe>,
+    pub output_interval: f64,
+    pub end_time: f64,
+}
+
+impl Simulation {
+    pub fn new(setup: Setup) -> Self {
+        Self {
+            solver: Solver::new(setup.params),
+            state: setup.state,
+            probes: setup.probes,
+            output_interval: setup.output_interval,
+            end_time: setup.end_time,
+        }
+    }
+
+    /// Runs to the end time (or until `stop` is set), publishing into `out`. Frames come at
+    /// t_start + k · interval: the first step that reaches each such time publishes one.
+    pub fn run(&mut self, out: &mut Broadcaster, stop: &AtomicBool) -> Arc<RunEnd> {
+        let started = Instant::now();
+        let t0 = self.state.time;
+        let interval = self.output_interval;
+        // A mark counts as reached within a millionth of an interval.
+        let slack = 1e-6 * interval;
+        let mut next_mark = 0u64;
+        let mut frame_step = None;
+        let mut last_good = None;
+        let outcome = loop {
+            if self.state.time >= t0 + next_mark as f64 * interval - slack {
+                self.publish_frame(out);
+                frame_step = Some(self.state.step);
+                while t0 + next_mark as f64 * interval <= self.state.time + slack {
+                    next_mark += 1;
+                }
+            }
+            if self.state.time >= self.end_time - slack {
+                break Outcome::Completed;
+            }
+            if stop.load(Ordering::Relaxed) {
+                break Outcome::Stopped { reason: "stop requested".into() };
+            }
+            if !out.lost().is_empty() {
+                break Outcome::Stopped { reason: format!("output consumer failed: {}", out.lost().join(", ")) };
+            }
+            let before = self.state.clone();
+            match self.solver.step(&mut self.state) {
+                Ok(stats) => out.publish(Message::Step(stats)),
+                Err(e) => {
+                    last_good = Some(Arc::new(make_frame(&self.solver, &before, &self.probes)));
+                    let (step, time) = (before.step, before.time);
+                    self.state = before;
+                    break Outcome::Failed { step, time, error: e.to_string() };
+                }
+            }
+        };
+        // Consumers always get the state the run ended in.
+        if frame_step != Some(self.state.step) && last_good.is_none() {
+            self.publish_frame(out);
+        }
+        let end = Arc::new(RunEnd {
+            outcome,
+            steps: self.state.step,
+            time: self.state.time,
+            wall_seconds: started.elapsed().as_secs_f64(),
+            timings: self.solver.timers.report(),
+            last_good,
+        });
+        out.publish(Message::End(end.clone()));
+        out.close();
+        end
+    }
+
+    fn publish_frame(&self, out: &mut Broadcaster) {
+        out.publish(Message::Frame(Arc::new(make_frame(&self.solver, &self.state, &self.probes))));
+    }
+
+    /// Runs on a thread of its own ("the solver thread"); the handle gives the simulation back.
+    pub fn spawn(
+        mut self,
+        mut out: Broadcaster,
+        stop: Arc<AtomicBool>,
+        threads: Option<usize>,
+    ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
+        std::thread::Builder::new()
+            .name("solver".into())
+            .spawn(move || {
+                let go = || {
+                    let end = self.run(&mut out, &stop);
+                    (self, end)
+                };
+                match threads {
+                    Some(n) => rayon::ThreadPoolBuilder::new()
+                        .num_threads(n)
+                        .build()
+                        .expect("build the solver's thread pool")
+                        .install(go),
+                    None => go(),
+                }
+            })
+            .expect("spawn the solver thread")
+    }
+}

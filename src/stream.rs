@@ -1,0 +1,262 @@
+//! The solver's stream: the solver thread publishes what it computes, and every consumer
+//! (window, offscreen frames, recordings, data writers, the progress bar) subscribes to it
+//! through one small interface, [`Consumer`].
+//!
+//! Two ways to subscribe, so that a slow consumer never changes the solver's results and
+//! never holds it up without bound:
+//! - [`Delivery::Every`]: every message, through a bounded queue. When the queue is full the
+//!   solver waits for the consumer (back-pressure: memory stays bounded, nothing is lost).
+//! - [`Delivery::Latest`]: the newest frame only (a mailbox the solver overwrites); the
+//!   solver never waits. For displays.
+
+use crate::pipeline::TimingReport;
+use crate::solver::{Kind, StepStats};
+use glam::DVec2;
+use serde::Serialize;
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+
+/// One probe's reading: the solid concentration of eq. (22) at a fixed point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProbeSample {
+    pub name: String,
+    pub x: f64,
+    pub y: f64,
+    pub concentration: f64,
+}
+
+/// A snapshot of the particles at one output time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub time: f64,
+    pub step: u64,
+    pub pos: Vec<DVec2>,
+    pub vel: Vec<DVec2>,
+    pub pressure: Vec<f64>,
+    pub kind: Vec<Kind>,
+    pub free_surface: Vec<bool>,
+    pub number_density: Vec<f64>,
+    pub concentration: Vec<f64>,
+    pub probes: Vec<ProbeSample>,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum Outcome {
+    /// Reached the end time.
+    Completed,
+    /// Stopped on request (Ctrl-C, a window closed, a consumer failed).
+    Stopped { reason: String },
+    /// The solver failed: a blow-up or a solver that did not converge.
+    Failed { step: u64, time: f64, error: String },
+}
+
+/// The last message of a run.
+#[derive(Clone, Debug)]
+pub struct RunEnd {
+    pub outcome: Outcome,
+    pub steps: u64,
+    pub time: f64,
+    pub wall_seconds: f64,
+    pub timings: TimingReport,
+    /// The state before the failing step, for a failed run.
+    pub last_good: Option<Arc<Frame>>,
+}
+
+#[derive(Clone, Debug)]
+pub enum Message {
+    Step(StepStats),
+    Frame(Arc<Frame>),
+    End(Arc<RunEnd>),
+}
+
+/// A consumer of the solver's stream. Each runs on a thread of its own, so a slow one
+/// holds up neither the solver (beyond its bounded queue) nor the other consumers.
+pub trait Consumer: Send {
+    fn on_step(&mut self, _stats: &StepStats) -> anyhow::Result<()> {
+        Ok(())
+    }
+    fn on_frame(&mut self, frame: &Frame) -> anyhow::Result<()>;
+    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub enum Delivery {
+    /// Every message, through a queue of this many messages.
+    Every { capacity: usize },
+    /// The newest frame only, and the end.
+    Latest,
+}
+
+/// The mailbox of a [`Delivery::Latest`] subscriber.
+#[derive(Default)]
+pub struct Mailbox {
+    slot: Mutex<MailboxSlot>,
+    ready: Condvar,
+}
+
+#[derive(Default)]
+struct MailboxSlot {
+    frame: Option<Arc<Frame>>,
+    end: Option<Arc<RunEnd>>,
+    closed: bool,
+}
+
+impl Mailbox {
+    /// The newest frame, if one arrived since the last call, without waiting.
+    pub fn take_frame(&self) -> Option<Arc<Frame>> {
+        self.slot.lock().unwrap().frame.take()
+    }
+
+    /// The end of the run, once it has come.
+    pub fn end(&self) -> Option<Arc<RunEnd>> {
+        self.slot.lock().unwrap().end.clone()
+    }
+
+    /// Waits for the next frame or the end. `None` when the run ended and the last frame was taken.
+    fn wait(&self) -> Option<Message> {
+        let mut slot = self.slot.lock().unwrap();
+        loop {
+            if let Some(f) = slot.frame.take() {
+                return Some(Message::Frame(f));
+            }
+            if let Some(e) = slot.end.clone() {
+                if !slot.closed {
+                    slot.closed = true;
+                    return Some(Message::End(e));
+                }
+                return None;
+            }
+            slot = self.ready.wait(slot).unwrap();
+        }
+    }
+
+    fn put(&self, msg: &Message) {
+        let mut slot = self.slot.lock().unwrap();
+        match msg {
+            Message::Frame(f) => slot.frame = Some(f.clone()),
+            Message::End(e) => slot.end = Some(e.clone()),
+            Message::Step(_) => return,
+        }
+        self.ready.notify_all();
+    }
+}
+
+enum Subscriber {
+    Every { name: String, tx: SyncSender<Message> },
+    Latest(Arc<Mailbox>),
+}
+
+/// The solver's side of the stream: fans each message out to every subscriber.
+#[derive(Default)]
+pub struct Broadcaster {
+    subscribers: Vec<Subscriber>,
+    /// Names of `Every` consumers that went away before the end (they failed).
+    lost: Vec<String>,
+}
+
+impl Broadcaster {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Subscribes a mailbox that always holds the newest frame (for a window).
+    pub fn subscribe_latest(&mut self) -> Arc<Mailbox> {
+        let mb = Arc::new(Mailbox::default());
+        self.subscribers.push(Subscriber::Latest(mb.clone()));
+        mb
+    }
+
+    /// Subscribes a queue of every message.
+    pub fn subscribe_every(&mut self, name: &str, capacity: usize) -> Receiver<Message> {
+        let (tx, rx) = sync_channel(capacity.max(1));
+        self.subscribers.push(Subscriber::Every { name: name.to_string(), tx });
+        rx
+    }
+
+    /// Runs `consumer` on its own thread, fed by this stream. The handle returns the
+    /// consumer's first error, if any.
+    pub fn attach(
+        &mut self,
+        name: &str,
+        mut consumer: Box<dyn Consumer>,
+        delivery: Delivery,
+    ) -> JoinHandle<anyhow::Result<()>> {
+        let thread_name = format!("consumer-{name}");
+        match delivery {
+            Delivery::Every { capacity } => {
+                let rx = self.subscribe_every(name, capacity);
+                std::thread::Builder::new()
+                    .name(thread_name)
+                    .spawn(move || {
+                        for msg in rx {
+                            dispatch(consumer.as_mut(), &msg)?;
+                        }
+                        Ok(())
+                    })
+                    .expect("spawn consumer thread")
+            }
+            Delivery::Latest => {
+                let mb = self.subscribe_latest();
+                std::thread::Builder::new()
+                    .name(thread_name)
+                    .spawn(move || {
+                        while let Some(msg) = mb.wait() {
+                            dispatch(consumer.as_mut(), &msg)?;
+                        }
+                        Ok(())
+                    })
+                    .expect("spawn consumer thread")
+            }
+        }
+    }
+
+    /// Sends to every subscriber. A queue that is full makes the solver wait; a consumer
+    /// that has gone (it failed) is dropped and remembered in [`Broadcaster::lost`].
+    pub fn publish(&mut self, msg: Message) {
+        let mut lost = Vec::new();
+        self.subscribers.retain(|s| match s {
+            Subscriber::Latest(mb) => {
+                mb.put(&msg);
+                true
+            }
+            Subscriber::Every { name, tx } => match tx.try_send(msg.clone()) {
+                Ok(()) => true,
+                Err(TrySendError::Full(m)) => {
+                    let ok = tx.send(m).is_ok();
+                    if !ok {
+                        lost.push(name.clone());
+                    }
+                    ok
+                }
+                Err(TrySendError::Disconnected(_)) => {
+                    lost.push(name.clone());
+                    false
+                }
+            },
+        });
+        self.lost.extend(lost);
+    }
+
+    /// Consumers of every message that went away before the end.
+    pub fn lost(&self) -> &[String] {
+        &self.lost
+    }
+
+    /// Closes every queue (the consumer threads then finish).
+    pub fn close(&mut self) {
+        self.subscribers.clear();
+    }
+}
+
+fn dispatch(consumer: &mut dyn Consumer, msg: &Message) -> anyhow::Result<()> {
+    match msg {
+        Message::Step(s) => consumer.on_step(s),
+        Message::Frame(f) => consumer.on_frame(f),
+        Message::End(e) => consumer.on_end(e),
+    }
+}
