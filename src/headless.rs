@@ -1,7 +1,7 @@
 //! `sediment-mps run`: a scenario headless, into an output folder, with a progress bar.
 //! The CLI is a thin layer over this.
 
-use crate::output::{ProbeLog, StepLog, SummaryWriter, prepare_output_dir};
+use crate::output::{ParticleFrames, ProbeLog, StepLog, SummaryWriter, prepare_output_dir};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 use crate::solver::StepStats;
@@ -23,6 +23,8 @@ pub struct RunOptions {
     /// Rayon threads of the solver (None: all cores).
     pub threads: Option<usize>,
     pub progress: bool,
+    /// Also write every frame's particles as CSV into `out/particles/`.
+    pub particle_frames: bool,
 }
 
 /// What a finished run hands back.
@@ -113,6 +115,10 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
             ),
         ),
     ];
+    if opts.particle_frames {
+        let writer = ParticleFrames::create(&opts.out.join("particles"))?;
+        consumers.push(("particles/", stream.attach("particles", Box::new(writer), every)));
+    }
     if opts.progress {
         consumers.push(("progress", stream.attach("progress", Box::new(Progress::new(setup.state.time, setup.end_time)), every)));
     }

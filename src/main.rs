@@ -31,6 +31,9 @@ enum Command {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Also write every frame's particles as CSV into OUT/particles/.
+        #[arg(long)]
+        particles: bool,
     },
     /// Check a scenario file and print its particle counts.
     Check {
@@ -55,13 +58,14 @@ const DEFAULT: &str = "gotoh-fredsoe-2000";
 fn real_main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scenario, until, out, threads, quiet } => {
+        Command::Run { scenario, until, out, threads, quiet, particles } => {
             let opts = RunOptions {
                 scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
                 until,
                 out: out.clone(),
                 threads,
                 progress: !quiet,
+                particle_frames: particles,
             };
             let report = headless::run(&opts)?;
             let end = &report.end;

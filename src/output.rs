@@ -223,3 +223,25 @@ impl Consumer for SummaryWriter {
         Ok(())
     }
 }
+
+/// `particles/frame_NNNNN.csv`: every particle of every frame (for ParaView's CSV reader,
+/// numpy or a spreadsheet).
+pub struct ParticleFrames {
+    dir: PathBuf,
+    count: usize,
+}
+
+impl ParticleFrames {
+    pub fn create(dir: &Path) -> anyhow::Result<Self> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        Ok(Self { dir: dir.to_path_buf(), count: 0 })
+    }
+}
+
+impl Consumer for ParticleFrames {
+    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+        write_particles_csv(&self.dir.join(format!("frame_{:05}.csv", self.count)), f)?;
+        self.count += 1;
+        Ok(())
+    }
+}

@@ -4,7 +4,7 @@
 //! what is wrong with it.
 
 use crate::linalg::Preconditioner;
-use crate::solver::{Gate, Kind, NO_GATE, Params, Particles, Stabilization, State};
+use crate::solver::{Gate, Kind, NO_GATE, Params, Particles, PpeDensity, Stabilization, State};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -131,6 +131,7 @@ pub struct StabilizationSpec {
     pub negative_pressure_clamp: bool,
     pub source_relaxation: f64,
     pub compressibility: f64,
+    pub ppe_density: PpeDensity,
     pub collision_distance: f64,
     pub collision_restitution: f64,
 }
@@ -141,6 +142,7 @@ impl Default for StabilizationSpec {
             negative_pressure_clamp: true,
             source_relaxation: 0.2,
             compressibility: 0.45e-9,
+            ppe_density: PpeDensity::Own,
             collision_distance: 0.5,
             collision_restitution: 0.2,
         }
@@ -480,6 +482,7 @@ impl Scenario {
                 negative_pressure_clamp: self.stabilization.negative_pressure_clamp,
                 source_relaxation: self.stabilization.source_relaxation,
                 compressibility: self.stabilization.compressibility,
+                ppe_density: self.stabilization.ppe_density,
                 collision_distance: self.stabilization.collision_distance,
                 collision_restitution: self.stabilization.collision_restitution,
             },

@@ -128,11 +128,27 @@ pub struct Stabilization {
     pub source_relaxation: f64,
     /// κ in 1/Pa: adds (ρ_i κ / Δt²) p_i to the PPE (weak compressibility); 0 = off.
     pub compressibility: f64,
+    /// Which density the PPE uses; see [`PpeDensity`].
+    pub ppe_density: PpeDensity,
     /// Fluid particles closer than this (in d0) and approaching collide inelastically;
     /// 0 = off.
     pub collision_distance: f64,
     /// Coefficient of restitution of those collisions.
     pub collision_restitution: f64,
+}
+
+/// How the pressure Poisson equation (11) sees the two phases' densities.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PpeDensity {
+    /// Eq. (11) as printed: ⟨∇²p⟩_i = −(ρ_i/Δt²)(n*_i − n0)/n0 with particle i's own density.
+    /// The default: the paper's scheme.
+    #[default]
+    Own,
+    /// The variable-density form ⟨∇·(∇p/ρ)⟩_i = −(1/Δt²)(n*_i − n0)/n0, with the density
+    /// of each pair taken as (ρ_i + ρ_j)/2. Identical to (11) wherever one phase fills the
+    /// neighbourhood; an option for strongly different densities.
+    PairMean,
 }
 
 /// The solver's parameters (SI units; radii in multiples of d0).
@@ -403,7 +419,13 @@ impl Solver {
                         };
                         let row_i = work.unknown[i] as usize;
                         let start = cols.len();
-                        let mut diag = rho * p.stabilization.compressibility / (dt * dt);
+                        // Own: the row as printed, scaled by ρ_i. PairMean: divided by the
+                        // pair's density, so the source and κ terms lose their ρ.
+                        let scale = match p.stabilization.ppe_density {
+                            PpeDensity::Own => rho,
+                            PpeDensity::PairMean => 1.0,
+                        };
+                        let mut diag = scale * p.stabilization.compressibility / (dt * dt);
                         let mut diag_pos = None;
                         for &j in nb.of(i) {
                             let j = j as usize;
@@ -414,7 +436,16 @@ impl Solver {
                             if w == 0.0 {
                                 continue;
                             }
-                            let a = coef * w;
+                            let a = match p.stabilization.ppe_density {
+                                PpeDensity::Own => coef * w,
+                                PpeDensity::PairMean => {
+                                    let rho_j = match kind[j] {
+                                        Kind::Solid => p.density_solid,
+                                        _ => p.density_liquid,
+                                    };
+                                    coef * w * 2.0 / (rho + rho_j)
+                                }
+                            };
                             diag += a;
                             let row_j = work.unknown[j];
                             if row_j != NONE {
@@ -439,7 +470,7 @@ impl Solver {
                         counts.push(cols.len() - start);
                         let n_star = parts.number_density[i];
                         rhs.push(
-                            p.stabilization.source_relaxation * rho / (dt * dt) * (n_star - k.number_density.n0)
+                            p.stabilization.source_relaxation * scale / (dt * dt) * (n_star - k.number_density.n0)
                                 / k.number_density.n0,
                         );
                     }

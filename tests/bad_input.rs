@@ -1,0 +1,128 @@
+//! Bad input: each a clear error naming the file, the field and the problem; never a panic.
+
+use sediment_mps::scenario::Scenario;
+use std::process::Command;
+
+const GOOD: &str = r#"
+name = "small"
+[physics]
+d0 = 0.01
+[tank]
+width = 0.2
+height = 0.2
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.2]
+y = [0.0, 0.1]
+[[probes]]
+name = "P"
+x = 0.1
+y = 0.02
+"#;
+
+fn error_of(text: &str) -> String {
+    Scenario::from_toml(text, "case.toml").expect_err("must be rejected").to_string()
+}
+
+fn assert_mentions(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "error {msg:?} does not mention {p:?}");
+    }
+}
+
+#[test]
+fn the_good_scenario_is_accepted() {
+    Scenario::from_toml(GOOD, "case.toml").unwrap();
+}
+
+#[test]
+fn malformed_toml_names_the_file_and_the_line() {
+    let text = GOOD.replace("d0 = 0.01", "d0 = = 0.01");
+    let msg = error_of(&text);
+    assert_mentions(&msg, &["case.toml", "line 4"]);
+}
+
+#[test]
+fn an_unknown_field_is_named() {
+    let text = GOOD.replace("d0 = 0.01", "d0 = 0.01\nviscosty = 1e-6");
+    let msg = error_of(&text);
+    assert_mentions(&msg, &["case.toml", "unknown field", "viscosty", "line 5"]);
+}
+
+#[test]
+fn non_positive_density_and_d0_are_rejected() {
+    let msg = error_of(&GOOD.replace("d0 = 0.01", "d0 = 0.01\ndensity_solid = -2650.0"));
+    assert_mentions(&msg, &["case.toml", "physics.density_solid", "positive", "-2650"]);
+    let msg = error_of(&GOOD.replace("d0 = 0.01", "d0 = 0.0"));
+    assert_mentions(&msg, &["case.toml", "physics.d0", "positive"]);
+}
+
+#[test]
+fn a_block_outside_the_tank_is_rejected() {
+    let msg = error_of(&GOOD.replace("x = [0.0, 0.2]", "x = [0.1, 0.3]"));
+    assert_mentions(&msg, &["case.toml", "blocks[0].x", "outside the tank"]);
+}
+
+#[test]
+fn overlapping_blocks_are_rejected() {
+    let text = format!("{GOOD}\n[[blocks]]\nphase = \"solid\"\nx = [0.05, 0.1]\ny = [0.05, 0.15]\n");
+    let msg = error_of(&text);
+    assert_mentions(&msg, &["case.toml", "blocks[1]", "overlaps blocks[0]"]);
+    let text = format!("{GOOD}\n[[walls]]\nx = [0.0, 0.05]\ny = [0.09, 0.12]\n");
+    assert_mentions(&error_of(&text), &["walls[0]", "overlaps blocks[0]"]);
+}
+
+#[test]
+fn a_probe_outside_the_tank_is_rejected() {
+    let msg = error_of(&GOOD.replace("x = 0.1\n", "x = 0.25\n"));
+    assert_mentions(&msg, &["case.toml", "probes[0].x", "outside the tank"]);
+}
+
+#[test]
+fn a_block_off_the_particle_lattice_is_rejected() {
+    let msg = error_of(&GOOD.replace("y = [0.0, 0.1]", "y = [0.0, 0.105]"));
+    assert_mentions(&msg, &["blocks[0].y", "whole number of particle sizes"]);
+}
+
+#[test]
+fn a_mixture_without_a_solid_fraction_is_rejected() {
+    let msg = error_of(&GOOD.replace("phase = \"liquid\"", "phase = \"mixture\""));
+    assert_mentions(&msg, &["blocks[0].solid_fraction", "needs a solid_fraction"]);
+}
+
+fn cli() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sediment-mps-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn the_cli_reports_a_bad_file_without_a_panic() {
+    let dir = scratch("badfile");
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, GOOD.replace("d0 = 0.01", "d0 = -1.0")).unwrap();
+    let out = cli().args(["run", file.to_str().unwrap(), "--out"]).arg(dir.join("out")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert_mentions(&err, &["error:", "bad.toml", "physics.d0"]);
+    assert!(!err.contains("panicked"), "{err}");
+    let out = cli().args(["run", dir.join("missing.toml").to_str().unwrap()]).output().unwrap();
+    assert_mentions(&String::from_utf8_lossy(&out.stderr), &["missing.toml", "cannot read"]);
+}
+
+/// Root can write anywhere, so the unwritable folder is one under a regular file.
+#[test]
+fn an_unwritable_out_fails_before_the_run_starts() {
+    let dir = scratch("unwritable");
+    let blocker = dir.join("a-file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let out = cli().args(["run", "hydrostatic", "--until", "0.01", "--out"]).arg(blocker.join("out")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert_mentions(&err, &["error:", "cannot create the output directory", "a-file/out"]);
+    assert!(!err.contains("panicked"), "{err}");
+}

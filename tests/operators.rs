@@ -1,0 +1,105 @@
+//! The MPS models against hand-computed values and exact identities on a lattice.
+
+use glam::DVec2;
+use sediment_mps::kernel::{LatticeConstants, weight};
+use sediment_mps::operators;
+
+/// Hand sums over the lattice neighbours of re = 2.1 d0: 4 at d0, 4 at √2 d0, 4 at 2 d0.
+#[test]
+fn n0_and_lambda0_of_re_2_1_match_hand_sums() {
+    let d0 = 0.01;
+    let w1 = 2.1 - 1.0;
+    let w2 = 2.1 / 2f64.sqrt() - 1.0;
+    let w3 = 2.1 / 2.0 - 1.0;
+    let n0 = 4.0 * (w1 + w2 + w3);
+    let lambda0 = 4.0 * (w1 * 1.0 + w2 * 2.0 + w3 * 4.0) * d0 * d0 / n0;
+    let k = LatticeConstants::square_lattice(d0, 2.1 * d0);
+    // Only rounding separates the two sums.
+    assert!((k.n0 - n0).abs() < 1e-12, "n0 {} vs {}", k.n0, n0);
+    assert!((k.lambda0 - lambda0).abs() < 1e-16, "λ0 {} vs {}", k.lambda0, lambda0);
+    assert!((k.n0 - 6.539697).abs() < 1e-6);
+}
+
+/// re = 3.1 d0 adds 8 at √5, 4 at √8 and 4 at 3 d0 (√10 d0 > 3.1 d0 is out).
+#[test]
+fn n0_and_lambda0_of_re_3_1_match_hand_sums() {
+    let d0 = 1.0;
+    let shells = [(4.0, 1.0f64), (4.0, 2.0), (4.0, 4.0), (8.0, 5.0), (4.0, 8.0), (4.0, 9.0)];
+    let (mut n0, mut wr2) = (0.0, 0.0);
+    for (count, r2) in shells {
+        let w = 3.1 / r2.sqrt() - 1.0;
+        n0 += count * w;
+        wr2 += count * w * r2;
+    }
+    let k = LatticeConstants::square_lattice(d0, 3.1 * d0);
+    assert!((k.n0 - n0).abs() < 1e-12, "n0 {} vs {}", k.n0, n0);
+    assert!((k.lambda0 - wr2 / n0).abs() < 1e-12, "λ0 {} vs {}", k.lambda0, wr2 / n0);
+}
+
+#[test]
+fn weight_function_is_eq_18() {
+    assert_eq!(weight(0.5, 2.0), 3.0);
+    assert_eq!(weight(2.0, 2.0), 0.0);
+    assert_eq!(weight(2.5, 2.0), 0.0);
+    assert!(weight(0.0, 1.0).is_finite());
+}
+
+/// A particle at the centre of a 9 × 9 lattice, with its neighbours within `re`.
+fn lattice(d0: f64, re: f64) -> (Vec<DVec2>, Vec<u32>) {
+    let mut pos = vec![DVec2::new(0.013, -0.021)]; // an arbitrary centre
+    for i in -4..=4 {
+        for j in -4..=4 {
+            if i != 0 || j != 0 {
+                pos.push(pos[0] + d0 * DVec2::new(i as f64, j as f64));
+            }
+        }
+    }
+    let nb = (1..pos.len() as u32).filter(|&j| (pos[j as usize] - pos[0]).length() <= re).collect();
+    (pos, nb)
+}
+
+/// ∇²(a x² + b y² + c xy + linear) = 2a + 2b. On the lattice with λ = λ0 the MPS
+/// Laplacian is exact, so the tolerance is rounding only (1e-9 relative).
+#[test]
+fn laplacian_of_a_quadratic_is_exact_in_a_full_neighbourhood() {
+    for re_d0 in [2.1, 3.1] {
+        let d0 = 0.01;
+        let k = LatticeConstants::square_lattice(d0, re_d0 * d0);
+        let (pos, nb) = lattice(d0, k.re);
+        let phi: Vec<f64> = pos
+            .iter()
+            .map(|p| 3.0 * p.x * p.x + 5.0 * p.y * p.y + 7.0 * p.x * p.y + 11.0 * p.x - 2.0 * p.y + 1.0)
+            .collect();
+        let lap = operators::laplacian_scalar(0, &nb, &pos, &phi, &k);
+        assert!((lap - 16.0).abs() < 1e-9 * 16.0, "re = {re_d0} d0: ∇²φ = {lap}, expected 16");
+        let u: Vec<DVec2> = pos.iter().map(|p| DVec2::new(p.x * p.x, p.x * p.y)).collect();
+        let lap_u = operators::laplacian_vector(0, &nb, &pos, &u, &k);
+        assert!((lap_u - DVec2::new(2.0, 0.0)).length() < 1e-9, "vector Laplacian {lap_u}");
+    }
+}
+
+/// ∇(g·r + c) = g, exactly on the lattice (Σ w e eᵀ = n0/2 I by symmetry).
+#[test]
+fn gradient_of_a_linear_field_is_exact_in_a_full_neighbourhood() {
+    let d0 = 0.01;
+    let k = LatticeConstants::square_lattice(d0, 2.1 * d0);
+    let (pos, nb) = lattice(d0, k.re);
+    let g = DVec2::new(-9810.0, 250.0);
+    let p: Vec<f64> = pos.iter().map(|r| g.dot(*r) + 1000.0).collect();
+    let grad = operators::gradient(0, &nb, &pos, &p, p[0], &k);
+    assert!((grad - g).length() < 1e-9 * g.length(), "∇p = {grad}, expected {g}");
+    // With p̂ = min p_j (Koshizuka & Oka) the gradient is no longer exact but pushes
+    // away from every neighbour: it points along g still and is larger.
+    let p_hat = nb.iter().map(|&j| p[j as usize]).fold(p[0], f64::min);
+    let stab = operators::gradient(0, &nb, &pos, &p, p_hat, &k);
+    assert!(stab.dot(g) > 0.0 && stab.length() > grad.length());
+}
+
+#[test]
+fn number_density_at_the_lattice_centre_is_n0() {
+    let d0 = 0.02;
+    let k = LatticeConstants::square_lattice(d0, 2.1 * d0);
+    let (pos, nb) = lattice(d0, k.re);
+    let n = operators::number_density(0, &nb, &pos, &k);
+    assert!((n - k.n0).abs() < 1e-12);
+}

@@ -1,0 +1,204 @@
+//! Physics against numbers from outside the code: hydrostatics, Martin & Moyce's dam
+//! break, stratification and sinking of a heavy fluid, and the paper's case.
+
+mod common;
+
+use common::{builtin, run};
+use glam::DVec2;
+use sediment_mps::solver::Kind;
+use sediment_mps::stream::{Frame, Outcome};
+
+fn fluid_counts(f: &Frame) -> (usize, usize) {
+    let l = f.kind.iter().filter(|&&k| k == Kind::Liquid).count();
+    let s = f.kind.iter().filter(|&&k| k == Kind::Solid).count();
+    (l, s)
+}
+
+/// Hydrostatic column (30 cm × 20 cm, 3 s). Pressure averaged over t ∈ [2, 3] s in
+/// horizontal bands at least 5 d0 from the walls: p(h) = ρ g h within 5 % (the issue's
+/// tolerance), h measured from the still-water surface at y = 0.20 m.
+#[test]
+fn hydrostatic_pressure_is_rho_g_h_and_the_column_stays_put() {
+    let r = run(builtin("hydrostatic"), "hydrostatic", None, 2);
+    assert_eq!(r.end.outcome, Outcome::Completed);
+    let (rho, g, surface, d0) = (1000.0, 9.81, 0.20, 0.01);
+    for depth in [0.05, 0.10, 0.15] {
+        let (mut sum_p, mut sum_h, mut n) = (0.0, 0.0, 0);
+        for f in r.frames.iter().filter(|f| f.time >= 2.0) {
+            for i in 0..f.pos.len() {
+                let p = f.pos[i];
+                let h = surface - p.y;
+                if f.kind[i] == Kind::Liquid && p.x > 5.0 * d0 && p.x < 0.30 - 5.0 * d0 && (h - depth).abs() <= 1.0 * d0
+                {
+                    sum_p += f.pressure[i];
+                    sum_h += h;
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 100, "too few samples at depth {depth}");
+        let (p, h) = (sum_p / n as f64, sum_h / n as f64);
+        let expected = rho * g * h;
+        let err = (p - expected).abs() / expected;
+        assert!(err < 0.05, "depth {depth:.2} m: p = {p:.1} Pa, ρgh = {expected:.1} Pa ({:.1} %)", 100.0 * err);
+    }
+    // No drift or explosion: the centre of mass stays within half a particle of its start,
+    // the top stays within two particles of the still surface, and every particle is in.
+    let com = |f: &Frame| {
+        let (mut s, mut n) = (DVec2::ZERO, 0.0);
+        for i in 0..f.pos.len() {
+            if f.kind[i] == Kind::Liquid {
+                s += f.pos[i];
+                n += 1.0;
+            }
+        }
+        s / n
+    };
+    let c0 = com(&r.frames[0]);
+    for f in &r.frames {
+        assert!((com(f) - c0).length() < 0.5 * d0, "t = {}: centre of mass moved to {}", f.time, com(f));
+        let top = (0..f.pos.len()).filter(|&i| f.kind[i] == Kind::Liquid).map(|i| f.pos[i].y).fold(0.0, f64::max);
+        assert!(top < surface + 2.0 * d0, "t = {}: a particle rose to {top}", f.time);
+        assert_eq!(fluid_counts(f), (600, 0));
+    }
+}
+
+/// Martin & Moyce (1952), shared/data: front Z = x/a against T = t √(2g/a), 1 ≤ T ≤ 3,
+/// within 10 % (the issue's tolerance). The front is the right-most liquid particle that
+/// has at least three fluid neighbours within 2.1 d0, so single spray particles do not count.
+#[test]
+fn dam_break_surge_front_follows_martin_and_moyce() {
+    let data = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/martin-moyce-1952-surge-front.csv"))
+        .expect("shared/data/martin-moyce-1952-surge-front.csv beside the repository");
+    let exp: Vec<(f64, f64)> = data
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('T'))
+        .map(|l| {
+            let mut it = l.split(',').map(|v| v.trim().parse::<f64>().unwrap());
+            (it.next().unwrap(), it.next().unwrap())
+        })
+        .collect();
+    let interp = |t: f64| {
+        let k = exp.windows(2).find(|w| w[0].0 <= t && t <= w[1].0).expect("T inside the data");
+        let (a, b) = (k[0], k[1]);
+        a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+    };
+    let (a, g) = (0.05715f64, 9.81f64);
+    let d0 = a / 20.0;
+    let scale = (2.0 * g / a).sqrt();
+    let r = run(builtin("dam-break"), "dam-break", Some(3.1 / scale), 2);
+    assert_eq!(r.end.outcome, Outcome::Completed);
+    let mut checked = 0;
+    for f in &r.frames {
+        let t = f.time * scale;
+        if !(1.0..=3.0).contains(&t) {
+            continue;
+        }
+        let fluid: Vec<DVec2> = (0..f.pos.len()).filter(|&i| f.kind[i] == Kind::Liquid).map(|i| f.pos[i]).collect();
+        let front = fluid
+            .iter()
+            .filter(|p| fluid.iter().filter(|q| (**q - **p).length() <= 2.1 * d0).count() > 3)
+            .map(|p| p.x)
+            .fold(0.0, f64::max);
+        let (z, z_exp) = (front / a, interp(t));
+        let err = (z - z_exp).abs() / z_exp;
+        eprintln!("T = {t:.2}: Z = {z:.3}, Martin & Moyce {z_exp:.3} ({:+.1} %)", 100.0 * (z - z_exp) / z_exp);
+        assert!(err < 0.10, "T = {t:.2}: front Z = {z:.3}, experiment {z_exp:.3} ({:.1} % off)", 100.0 * err);
+        checked += 1;
+    }
+    assert!(checked >= 10, "only {checked} frames in 1 ≤ T ≤ 3");
+}
+
+const TWO_LAYERS: &str = r#"
+name = "heavy under light"
+[physics]
+d0 = 0.01
+density_solid = 2000.0
+[time]
+end = 1.0
+[tank]
+width = 0.30
+height = 0.40
+[[blocks]]
+phase = "solid"
+x = [0.0, 0.30]
+y = [0.0, 0.10]
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.30]
+y = [0.10, 0.20]
+[output]
+interval = 0.05
+"#;
+
+/// A heavy layer (ρ = 2000) under a light one (ρ = 1000) at rest stays stratified: after
+/// 1 s fewer than 2 % of either phase lie more than 2 d0 across the initial interface.
+#[test]
+fn a_heavy_layer_under_a_light_one_stays_stratified() {
+    let r = run(TWO_LAYERS, "two-layers", None, 2);
+    assert_eq!(r.end.outcome, Outcome::Completed);
+    for f in &r.frames {
+        assert_eq!(fluid_counts(f), (300, 300), "t = {}: particles are conserved per phase", f.time);
+    }
+    let last = r.frames.last().unwrap();
+    let crossed = |kind: Kind, wrong_side: &dyn Fn(f64) -> bool| {
+        (0..last.pos.len()).filter(|&i| last.kind[i] == kind && wrong_side(last.pos[i].y)).count()
+    };
+    let solid_up = crossed(Kind::Solid, &|y| y > 0.12);
+    let liquid_down = crossed(Kind::Liquid, &|y| y < 0.08);
+    assert!(solid_up <= 6, "{solid_up} heavy particles rose above the interface");
+    assert!(liquid_down <= 6, "{liquid_down} light particles sank below the interface");
+}
+
+const SINKING_BLOCK: &str = r#"
+name = "heavy block in light fluid"
+[physics]
+d0 = 0.01
+density_solid = 2650.0
+[time]
+end = 0.4
+[tank]
+width = 0.30
+height = 0.40
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.30]
+y = [0.0, 0.14]
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.12]
+y = [0.14, 0.20]
+[[blocks]]
+phase = "liquid"
+x = [0.18, 0.30]
+y = [0.14, 0.20]
+[[blocks]]
+phase = "solid"
+x = [0.12, 0.18]
+y = [0.14, 0.20]
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.30]
+y = [0.20, 0.25]
+[output]
+interval = 0.02
+"#;
+
+/// A 6 cm block of ρ = 2650 in water sinks. Without drag its free-fall bound is
+/// (1 − ρ_l/ρ_s) g t²/2 = 0.49 m in 0.4 s; the water it displaces slows it, but it must have
+/// gone down at least 4 cm (a third of its 12 cm to the bottom) and not risen.
+#[test]
+fn a_heavy_block_in_light_fluid_sinks() {
+    let r = run(SINKING_BLOCK, "sinking-block", None, 2);
+    assert_eq!(r.end.outcome, Outcome::Completed);
+    let centroid = |f: &Frame| {
+        let ys: Vec<f64> = (0..f.pos.len()).filter(|&i| f.kind[i] == Kind::Solid).map(|i| f.pos[i].y).collect();
+        ys.iter().sum::<f64>() / ys.len() as f64
+    };
+    let (first, last) = (r.frames.first().unwrap(), r.frames.last().unwrap());
+    for f in &r.frames {
+        assert_eq!(fluid_counts(f), (714, 36), "t = {}: particles are conserved per phase", f.time);
+    }
+    let drop = centroid(first) - centroid(last);
+    assert!(drop > 0.04, "the heavy block's centroid went down only {drop:.3} m");
+}
