@@ -40,7 +40,10 @@ const CHUNK: usize = 256;
 /// The O(N²) reference: every pair is tested. Slow and obviously correct.
 pub fn reference_search(pos: &[DVec2], re: f64) -> NeighborList {
     let re2 = re * re;
-    let mut list = NeighborList { offsets: vec![0], indices: Vec::new() };
+    let mut list = NeighborList {
+        offsets: vec![0],
+        indices: Vec::new(),
+    };
     for (i, pi) in pos.iter().enumerate() {
         for (j, pj) in pos.iter().enumerate() {
             if i != j && (*pj - *pi).length_squared() <= re2 {
@@ -138,7 +141,8 @@ impl CellList {
                             let cell = &this.sorted
                                 [this.cell_start[c] as usize..this.cell_start[c + 1] as usize];
                             for &j in cell {
-                                if j as usize != i && (pos[j as usize] - pi).length_squared() <= re2 {
+                                if j as usize != i && (pos[j as usize] - pi).length_squared() <= re2
+                                {
                                     found.push(j);
                                 }
                             }

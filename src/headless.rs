@@ -48,11 +48,19 @@ impl Progress {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
             bar.set_style(
-                ProgressStyle::with_template("{bar:40} {msg} ETA {eta}").expect("valid progress template"),
+                ProgressStyle::with_template("{bar:40} {msg} ETA {eta}")
+                    .expect("valid progress template"),
             );
             bar
         });
-        Self { bar, t0, t1, started: Instant::now(), next_line: 1, steps: 0 }
+        Self {
+            bar,
+            t0,
+            t1,
+            started: Instant::now(),
+            next_line: 1,
+            steps: 0,
+        }
     }
 }
 
@@ -61,7 +69,10 @@ impl Consumer for Progress {
         self.steps += 1;
         let frac = ((s.time - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0);
         let rate = self.steps as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
-        let msg = format!("t = {:.3} / {:.3} s, step {}, {:.0} steps/s", s.time, self.t1, s.step, rate);
+        let msg = format!(
+            "t = {:.3} / {:.3} s, step {}, {:.0} steps/s",
+            s.time, self.t1, s.step, rate
+        );
         match &self.bar {
             Some(bar) => {
                 bar.set_position((frac * 1000.0) as u64);
@@ -95,7 +106,10 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
     let mut setup = scenario.setup();
     if let Some(t) = opts.until {
         if !(t.is_finite() && t > setup.state.time) {
-            bail!("--until {t}: must be later than the scenario's start time {} s", setup.state.time);
+            bail!(
+                "--until {t}: must be later than the scenario's start time {} s",
+                setup.state.time
+            );
         }
         setup.end_time = t;
     }
@@ -104,27 +118,59 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
     let mut stream = Broadcaster::new();
     let every = Delivery::Every { capacity: 256 };
     let mut consumers = vec![
-        ("steps.csv", stream.attach("steps", Box::new(StepLog::create(&opts.out.join("steps.csv"))?), every)),
-        ("probes.csv", stream.attach("probes", Box::new(ProbeLog::create(&opts.out.join("probes.csv"))?), every)),
+        (
+            "steps.csv",
+            stream.attach(
+                "steps",
+                Box::new(StepLog::create(&opts.out.join("steps.csv"))?),
+                every,
+            ),
+        ),
+        (
+            "probes.csv",
+            stream.attach(
+                "probes",
+                Box::new(ProbeLog::create(&opts.out.join("probes.csv"))?),
+                every,
+            ),
+        ),
         (
             "summary.json",
             stream.attach(
                 "summary",
-                Box::new(SummaryWriter::new(&opts.out, &scenario.name, &file, threads)),
+                Box::new(SummaryWriter::new(
+                    &opts.out,
+                    &scenario.name,
+                    &file,
+                    threads,
+                )),
                 every,
             ),
         ),
     ];
     if opts.particle_frames {
         let writer = ParticleFrames::create(&opts.out.join("particles"))?;
-        consumers.push(("particles/", stream.attach("particles", Box::new(writer), every)));
+        consumers.push((
+            "particles/",
+            stream.attach("particles", Box::new(writer), every),
+        ));
     }
     if opts.progress {
-        consumers.push(("progress", stream.attach("progress", Box::new(Progress::new(setup.state.time, setup.end_time)), every)));
+        consumers.push((
+            "progress",
+            stream.attach(
+                "progress",
+                Box::new(Progress::new(setup.state.time, setup.end_time)),
+                every,
+            ),
+        ));
     }
     let stop = Arc::new(AtomicBool::new(false));
     let sim = Simulation::new(setup);
-    let (simulation, end) = sim.spawn(stream, stop, opts.threads).join().map_err(|_| anyhow::anyhow!("the solver thread panicked"))?;
+    let (simulation, end) = sim
+        .spawn(stream, stop, opts.threads)
+        .join()
+        .map_err(|_| anyhow::anyhow!("the solver thread panicked"))?;
     for (name, handle) in consumers {
         handle
             .join()
@@ -138,7 +184,10 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
 pub fn outcome_result(end: &RunEnd, out: &std::path::Path) -> anyhow::Result<()> {
     match &end.outcome {
         Outcome::Completed => Ok(()),
-        Outcome::Stopped { reason } => bail!("run stopped: {reason}; outputs written so far are in {}", out.display()),
+        Outcome::Stopped { reason } => bail!(
+            "run stopped: {reason}; outputs written so far are in {}",
+            out.display()
+        ),
         Outcome::Failed { error, .. } => bail!(
             "the solver failed: {error}\nthe outputs written so far and the last good state (last_good_state.csv) are in {}",
             out.display()

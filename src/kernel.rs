@@ -43,7 +43,11 @@ impl LatticeConstants {
                 w_r2 += w * r * r;
             }
         }
-        Self { re, n0, lambda0: w_r2 / n0 }
+        Self {
+            re,
+            n0,
+            lambda0: w_r2 / n0,
+        }
     }
 }
 
@@ -61,7 +65,13 @@ pub struct KernelSet {
 }
 
 impl KernelSet {
-    pub fn new(d0: f64, re_number_density: f64, re_gradient: f64, re_viscous: f64, re_ppe: f64) -> Self {
+    pub fn new(
+        d0: f64,
+        re_number_density: f64,
+        re_gradient: f64,
+        re_viscous: f64,
+        re_ppe: f64,
+    ) -> Self {
         Self {
             number_density: LatticeConstants::square_lattice(d0, re_number_density * d0),
             gradient: LatticeConstants::square_lattice(d0, re_gradient * d0),

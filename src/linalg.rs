@@ -39,7 +39,10 @@ pub enum PcgError {
     #[error(
         "conjugate gradient did not converge: relative residual {relative_residual:.3e} after {iterations} iterations"
     )]
-    NotConverged { iterations: usize, relative_residual: f64 },
+    NotConverged {
+        iterations: usize,
+        relative_residual: f64,
+    },
     #[error("conjugate gradient broke down (pᵀAp = {0:.3e}): the matrix is not positive definite")]
     Breakdown(f64),
 }
@@ -105,7 +108,11 @@ impl IncompleteCholesky {
             vals.push(l_ii);
             offsets.push(cols.len());
         }
-        Self { offsets, cols, vals }
+        Self {
+            offsets,
+            cols,
+            vals,
+        }
     }
 
     /// z = (L Lᵀ)⁻¹ r.
@@ -180,18 +187,20 @@ pub fn solve_pcg(
     let b_norm = dot(b, b).sqrt();
     if n == 0 || b_norm == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
-        return Ok(PcgReport { iterations: 0, relative_residual: 0.0 });
+        return Ok(PcgReport {
+            iterations: 0,
+            relative_residual: 0.0,
+        });
     }
     let precond = match settings.preconditioner {
         Preconditioner::IncompleteCholesky => Precond::Ic(IncompleteCholesky::factor(a)),
-        Preconditioner::Jacobi => Precond::Jacobi(
-            a.diagonal_as_csr()
-                .triplet_iter()
-                .fold(vec![1.0; n], |mut d, (i, _, v)| {
-                    d[i] = if *v != 0.0 { 1.0 / v } else { 1.0 };
-                    d
-                }),
-        ),
+        Preconditioner::Jacobi => Precond::Jacobi(a.diagonal_as_csr().triplet_iter().fold(
+            vec![1.0; n],
+            |mut d, (i, _, v)| {
+                d[i] = if *v != 0.0 { 1.0 / v } else { 1.0 };
+                d
+            },
+        )),
     };
     let mut r = vec![0.0; n];
     spmv(a, x, &mut r);
@@ -201,7 +210,10 @@ pub fn solve_pcg(
     let target = settings.tolerance * b_norm;
     let mut r_norm = dot(&r, &r).sqrt();
     if r_norm <= target {
-        return Ok(PcgReport { iterations: 0, relative_residual: r_norm / b_norm });
+        return Ok(PcgReport {
+            iterations: 0,
+            relative_residual: r_norm / b_norm,
+        });
     }
     let mut z = vec![0.0; n];
     precond.apply(&r, &mut z);
@@ -221,7 +233,10 @@ pub fn solve_pcg(
         }
         r_norm = dot(&r, &r).sqrt();
         if r_norm <= target {
-            return Ok(PcgReport { iterations: it, relative_residual: r_norm / b_norm });
+            return Ok(PcgReport {
+                iterations: it,
+                relative_residual: r_norm / b_norm,
+            });
         }
         precond.apply(&r, &mut z);
         let rz_new = dot(&r, &z);

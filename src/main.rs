@@ -7,7 +7,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "sediment-mps", version, about = "Dumped sediment in water: the two-phase MPS model of Gotoh & Fredsøe (2000)")]
+#[command(
+    name = "sediment-mps",
+    version,
+    about = "Dumped sediment in water: the two-phase MPS model of Gotoh & Fredsøe (2000)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -36,9 +40,7 @@ enum Command {
         particles: bool,
     },
     /// Check a scenario file and print its particle counts.
-    Check {
-        scenario: Option<String>,
-    },
+    Check { scenario: Option<String> },
     /// List the built-in scenarios.
     Scenarios,
 }
@@ -58,7 +60,14 @@ const DEFAULT: &str = "gotoh-fredsoe-2000";
 fn real_main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scenario, until, out, threads, quiet, particles } => {
+        Command::Run {
+            scenario,
+            until,
+            out,
+            threads,
+            quiet,
+            particles,
+        } => {
             let opts = RunOptions {
                 scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
                 until,

@@ -14,7 +14,10 @@ pub const DIM: f64 = 2.0;
 #[inline]
 pub fn number_density(i: usize, neighbors: &[u32], pos: &[DVec2], k: &LatticeConstants) -> f64 {
     let pi = pos[i];
-    neighbors.iter().map(|&j| weight((pos[j as usize] - pi).length(), k.re)).sum()
+    neighbors
+        .iter()
+        .map(|&j| weight((pos[j as usize] - pi).length(), k.re))
+        .sum()
 }
 
 /// ⟨∇²φ⟩_i = (2 D0 / (λ0 n0)) Σ_j (φ_j − φ_i) w(|r_ij|) for a scalar field.

@@ -18,7 +18,8 @@ fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
 
 /// Makes `dir` and checks that files can be written in it, before a run starts.
 pub fn prepare_output_dir(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
     let probe = dir.join(".sediment-mps-write-test");
     File::create(&probe)
         .and_then(|mut f| f.write_all(b"ok"))
@@ -34,13 +35,15 @@ pub struct StepLog {
 }
 
 impl StepLog {
-    pub const HEADER: &'static str =
-        "step,time_s,dt_s,v_max_m_s,ppe_iterations,ppe_residual,ppe_unknowns,free_surface,liquid,solid,wall";
+    pub const HEADER: &'static str = "step,time_s,dt_s,v_max_m_s,ppe_iterations,ppe_residual,ppe_unknowns,free_surface,liquid,solid,wall";
 
     pub fn create(path: &Path) -> anyhow::Result<Self> {
         let mut out = create(path)?;
         writeln!(out, "{}", Self::HEADER)?;
-        Ok(Self { path: path.to_path_buf(), out })
+        Ok(Self {
+            path: path.to_path_buf(),
+            out,
+        })
     }
 }
 
@@ -64,10 +67,14 @@ impl Consumer for StepLog {
         .with_context(|| format!("cannot write {}", self.path.display()))
     }
     fn on_frame(&mut self, _frame: &Frame) -> anyhow::Result<()> {
-        self.out.flush().with_context(|| format!("cannot write {}", self.path.display()))
+        self.out
+            .flush()
+            .with_context(|| format!("cannot write {}", self.path.display()))
     }
     fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
-        self.out.flush().with_context(|| format!("cannot write {}", self.path.display()))
+        self.out
+            .flush()
+            .with_context(|| format!("cannot write {}", self.path.display()))
     }
 }
 
@@ -80,7 +87,11 @@ pub struct ProbeLog {
 
 impl ProbeLog {
     pub fn create(path: &Path) -> anyhow::Result<Self> {
-        Ok(Self { path: path.to_path_buf(), out: create(path)?, header_written: false })
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: create(path)?,
+            header_written: false,
+        })
     }
 }
 
@@ -89,8 +100,13 @@ impl Consumer for ProbeLog {
         let ctx = || format!("cannot write {}", self.path.display());
         if !self.header_written {
             let names: Vec<String> = f.probes.iter().map(|p| format!("c_{}", p.name)).collect();
-            writeln!(self.out, "time_s,step{}{}", if names.is_empty() { "" } else { "," }, names.join(","))
-                .with_context(ctx)?;
+            writeln!(
+                self.out,
+                "time_s,step{}{}",
+                if names.is_empty() { "" } else { "," },
+                names.join(",")
+            )
+            .with_context(ctx)?;
             self.header_written = true;
         }
         write!(self.out, "{:.6},{}", f.time, f.step).with_context(ctx)?;
@@ -106,7 +122,10 @@ impl Consumer for ProbeLog {
 pub fn write_particles_csv(path: &Path, f: &Frame) -> anyhow::Result<()> {
     let mut out = create(path)?;
     writeln!(out, "# t = {} s, step {}", f.time, f.step)?;
-    writeln!(out, "id,kind,x_m,y_m,u_m_s,v_m_s,pressure_pa,number_density,concentration,free_surface")?;
+    writeln!(
+        out,
+        "id,kind,x_m,y_m,u_m_s,v_m_s,pressure_pa,number_density,concentration,free_surface"
+    )?;
     for i in 0..f.pos.len() {
         writeln!(
             out,
@@ -123,7 +142,8 @@ pub fn write_particles_csv(path: &Path, f: &Frame) -> anyhow::Result<()> {
             u8::from(f.free_surface[i])
         )?;
     }
-    out.flush().with_context(|| format!("cannot write {}", path.display()))
+    out.flush()
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// What `summary.json` says of a run.
@@ -184,7 +204,11 @@ impl SummaryWriter {
 
 impl Consumer for SummaryWriter {
     fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
-        self.counts = Counts { liquid: s.liquid, solid: s.solid, wall: s.wall };
+        self.counts = Counts {
+            liquid: s.liquid,
+            solid: s.solid,
+            wall: s.wall,
+        };
         self.iter_sum += s.ppe_iterations as u64;
         self.iter_max = self.iter_max.max(s.ppe_iterations);
         self.steps += 1;
@@ -214,7 +238,8 @@ impl Consumer for SummaryWriter {
         let mut out = create(&path)?;
         serde_json::to_writer_pretty(&mut out, &summary)?;
         writeln!(out)?;
-        out.flush().with_context(|| format!("cannot write {}", path.display()))?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
         if let Some(f) = &end.last_good {
             write_particles_csv(&self.dir.join("last_good_state.csv"), f)?;
         } else if let Some(f) = &self.last_frame {
@@ -234,7 +259,10 @@ pub struct ParticleFrames {
 impl ParticleFrames {
     pub fn create(dir: &Path) -> anyhow::Result<Self> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        Ok(Self { dir: dir.to_path_buf(), count: 0 })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            count: 0,
+        })
     }
 }
 

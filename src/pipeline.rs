@@ -76,7 +76,11 @@ impl StageTimers {
                     stage: s.name(),
                     total_seconds: self.total(s).as_secs_f64(),
                     ms_per_step: 1e3 * self.total(s).as_secs_f64() / steps,
-                    share: if total > 0.0 { self.total(s).as_secs_f64() / total } else { 0.0 },
+                    share: if total > 0.0 {
+                        self.total(s).as_secs_f64() / total
+                    } else {
+                        0.0
+                    },
                 })
                 .collect(),
         }

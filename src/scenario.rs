@@ -15,18 +15,31 @@ pub const GOTOH_FREDSOE_2000: &str = include_str!("../assets/scenarios/gotoh-fre
 /// The scenarios shipped in `assets/scenarios/`, by name.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("gotoh-fredsoe-2000", GOTOH_FREDSOE_2000),
-    ("hydrostatic", include_str!("../assets/scenarios/hydrostatic.toml")),
-    ("dam-break", include_str!("../assets/scenarios/dam-break.toml")),
+    (
+        "hydrostatic",
+        include_str!("../assets/scenarios/hydrostatic.toml"),
+    ),
+    (
+        "dam-break",
+        include_str!("../assets/scenarios/dam-break.toml"),
+    ),
 ];
 
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     #[error("{file}: cannot read the scenario: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{file}: {message}")]
     Parse { file: String, message: String },
     #[error("{file}: field `{field}`: {problem}")]
-    Invalid { file: String, field: String, problem: String },
+    Invalid {
+        file: String,
+        field: String,
+        problem: String,
+    },
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -121,7 +134,13 @@ pub struct Time {
 
 impl Default for Time {
     fn default() -> Self {
-        Self { start: 0.0, end: 1.0, courant: 0.1, max_dt: 1.0e-3, min_dt: 1.0e-7 }
+        Self {
+            start: 0.0,
+            end: 1.0,
+            courant: 0.1,
+            max_dt: 1.0e-3,
+            min_dt: 1.0e-7,
+        }
     }
 }
 
@@ -159,7 +178,11 @@ pub struct PpeSpec {
 
 impl Default for PpeSpec {
     fn default() -> Self {
-        Self { tolerance: 1.0e-8, max_iterations: 2000, preconditioner: Preconditioner::IncompleteCholesky }
+        Self {
+            tolerance: 1.0e-8,
+            max_iterations: 2000,
+            preconditioner: Preconditioner::IncompleteCholesky,
+        }
     }
 }
 
@@ -274,14 +297,19 @@ impl Scenario {
 
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
         Self::from_toml(&text, &file)
     }
 
     /// Parses and checks a scenario; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
-        let scenario: Scenario = toml::from_str(text)
-            .map_err(|e| ScenarioError::Parse { file: file.to_string(), message: e.to_string().trim_end().to_string() })?;
+        let scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
         scenario.validate(file)?;
         Ok(scenario)
     }
@@ -294,14 +322,21 @@ impl Scenario {
             problem,
         };
         let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(bad(field, format!("must be a positive number, got {v}"))) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("must be a positive number, got {v}")))
+            }
         };
         let ph = &self.physics;
         positive("physics.d0", ph.d0)?;
         positive("physics.density_liquid", ph.density_liquid)?;
         positive("physics.density_solid", ph.density_solid)?;
         if !(ph.viscosity.is_finite() && ph.viscosity >= 0.0) {
-            return Err(bad("physics.viscosity", format!("must be zero or positive, got {}", ph.viscosity)));
+            return Err(bad(
+                "physics.viscosity",
+                format!("must be zero or positive, got {}", ph.viscosity),
+            ));
         }
         if !ph.gravity.iter().all(|g| g.is_finite()) {
             return Err(bad("physics.gravity", "must be two finite numbers".into()));
@@ -313,40 +348,67 @@ impl Scenario {
             ("physics.re_ppe_laplacian", ph.re_ppe_laplacian),
         ] {
             if !(re.is_finite() && re > 1.0 && re < 10.0) {
-                return Err(bad(field, format!("must lie between 1 and 10 (in multiples of d0), got {re}")));
+                return Err(bad(
+                    field,
+                    format!("must lie between 1 and 10 (in multiples of d0), got {re}"),
+                ));
             }
         }
         if !(ph.surface_beta > 0.0 && ph.surface_beta < 1.0) {
-            return Err(bad("physics.surface_beta", format!("must lie in (0, 1), got {}", ph.surface_beta)));
+            return Err(bad(
+                "physics.surface_beta",
+                format!("must lie in (0, 1), got {}", ph.surface_beta),
+            ));
         }
         let t = &self.time;
         if !t.start.is_finite() {
             return Err(bad("time.start", "must be a finite number".into()));
         }
         if !(t.end.is_finite() && t.end > t.start) {
-            return Err(bad("time.end", format!("must be later than time.start = {}, got {}", t.start, t.end)));
+            return Err(bad(
+                "time.end",
+                format!("must be later than time.start = {}, got {}", t.start, t.end),
+            ));
         }
         positive("time.courant", t.courant)?;
         positive("time.max_dt", t.max_dt)?;
         positive("time.min_dt", t.min_dt)?;
         if t.min_dt > t.max_dt {
-            return Err(bad("time.min_dt", format!("must not exceed time.max_dt = {}", t.max_dt)));
+            return Err(bad(
+                "time.min_dt",
+                format!("must not exceed time.max_dt = {}", t.max_dt),
+            ));
         }
         let st = &self.stabilization;
         if !(st.source_relaxation > 0.0 && st.source_relaxation <= 1.0) {
-            return Err(bad("stabilization.source_relaxation", format!("must lie in (0, 1], got {}", st.source_relaxation)));
+            return Err(bad(
+                "stabilization.source_relaxation",
+                format!("must lie in (0, 1], got {}", st.source_relaxation),
+            ));
         }
         if !(st.compressibility.is_finite() && st.compressibility >= 0.0) {
-            return Err(bad("stabilization.compressibility", format!("must be zero or positive, got {}", st.compressibility)));
+            return Err(bad(
+                "stabilization.compressibility",
+                format!("must be zero or positive, got {}", st.compressibility),
+            ));
         }
         if !(st.collision_distance >= 0.0 && st.collision_distance < 1.0) {
-            return Err(bad("stabilization.collision_distance", format!("must lie in [0, 1) d0, got {}", st.collision_distance)));
+            return Err(bad(
+                "stabilization.collision_distance",
+                format!("must lie in [0, 1) d0, got {}", st.collision_distance),
+            ));
         }
         if !(0.0..=1.0).contains(&st.collision_restitution) {
-            return Err(bad("stabilization.collision_restitution", format!("must lie in [0, 1], got {}", st.collision_restitution)));
+            return Err(bad(
+                "stabilization.collision_restitution",
+                format!("must lie in [0, 1], got {}", st.collision_restitution),
+            ));
         }
         if !(self.ppe.tolerance > 0.0 && self.ppe.tolerance < 1.0) {
-            return Err(bad("ppe.tolerance", format!("must lie in (0, 1), got {}", self.ppe.tolerance)));
+            return Err(bad(
+                "ppe.tolerance",
+                format!("must lie in (0, 1), got {}", self.ppe.tolerance),
+            ));
         }
         if self.ppe.max_iterations == 0 {
             return Err(bad("ppe.max_iterations", "must be at least 1".into()));
@@ -354,7 +416,11 @@ impl Scenario {
         positive("limits.max_speed", self.limits.max_speed)?;
         positive("tank.width", self.tank.width)?;
         positive("tank.height", self.tank.height)?;
-        let largest_re = ph.re_number_density.max(ph.re_gradient).max(ph.re_viscous).max(ph.re_ppe_laplacian);
+        let largest_re = ph
+            .re_number_density
+            .max(ph.re_gradient)
+            .max(ph.re_viscous)
+            .max(ph.re_ppe_laplacian);
         if (self.tank.wall_layers as f64) < largest_re {
             return Err(bad(
                 "tank.wall_layers",
@@ -373,20 +439,32 @@ impl Scenario {
             for (axis, r, hi) in [("x", x, self.tank.width), ("y", y, self.tank.height)] {
                 let f = format!("{field}.{axis}");
                 if !(r[0].is_finite() && r[1].is_finite() && r[1] > r[0]) {
-                    return Err(bad(&f, format!("must be [min, max] with min < max, got [{}, {}]", r[0], r[1])));
+                    return Err(bad(
+                        &f,
+                        format!(
+                            "must be [min, max] with min < max, got [{}, {}]",
+                            r[0], r[1]
+                        ),
+                    ));
                 }
                 let tol = 1e-9 * hi.max(1.0);
                 if r[0] < -tol || r[1] > hi + tol {
                     return Err(bad(
                         &f,
-                        format!("[{}, {}] lies outside the tank (0 to {hi} m along {axis})", r[0], r[1]),
+                        format!(
+                            "[{}, {}] lies outside the tank (0 to {hi} m along {axis})",
+                            r[0], r[1]
+                        ),
                     ));
                 }
                 let cells = (r[1] - r[0]) / d0;
                 if (cells - cells.round()).abs() > 1e-6 {
                     return Err(bad(
                         &f,
-                        format!("its length {} m is not a whole number of particle sizes d0 = {d0} m", r[1] - r[0]),
+                        format!(
+                            "its length {} m is not a whole number of particle sizes d0 = {d0} m",
+                            r[1] - r[0]
+                        ),
                     ));
                 }
             }
@@ -398,10 +476,16 @@ impl Scenario {
             match b.phase {
                 BlockPhase::Mixture => {
                     let f = b.solid_fraction.ok_or_else(|| {
-                        bad(&format!("{field}.solid_fraction"), "a mixture block needs a solid_fraction".into())
+                        bad(
+                            &format!("{field}.solid_fraction"),
+                            "a mixture block needs a solid_fraction".into(),
+                        )
                     })?;
                     if !(0.0..=1.0).contains(&f) {
-                        return Err(bad(&format!("{field}.solid_fraction"), format!("must lie in [0, 1], got {f}")));
+                        return Err(bad(
+                            &format!("{field}.solid_fraction"),
+                            format!("must lie in [0, 1], got {f}"),
+                        ));
                     }
                 }
                 _ => {
@@ -424,7 +508,10 @@ impl Scenario {
             let field = format!("gates[{i}]");
             check_rect(&field, g.x, g.y)?;
             if !g.open_at.is_finite() {
-                return Err(bad(&format!("{field}.open_at"), "must be a finite time".into()));
+                return Err(bad(
+                    &format!("{field}.open_at"),
+                    "must be a finite time".into(),
+                ));
             }
             rects.push((field, g.x, g.y));
         }
@@ -445,13 +532,28 @@ impl Scenario {
         for (i, p) in self.probes.iter().enumerate() {
             let field = format!("probes[{i}]");
             if !(p.x.is_finite() && p.x >= 0.0 && p.x <= self.tank.width) {
-                return Err(bad(&format!("{field}.x"), format!("{} m lies outside the tank (0 to {} m)", p.x, self.tank.width)));
+                return Err(bad(
+                    &format!("{field}.x"),
+                    format!(
+                        "{} m lies outside the tank (0 to {} m)",
+                        p.x, self.tank.width
+                    ),
+                ));
             }
             if !(p.y.is_finite() && p.y >= 0.0 && p.y <= self.tank.height) {
-                return Err(bad(&format!("{field}.y"), format!("{} m lies outside the tank (0 to {} m)", p.y, self.tank.height)));
+                return Err(bad(
+                    &format!("{field}.y"),
+                    format!(
+                        "{} m lies outside the tank (0 to {} m)",
+                        p.y, self.tank.height
+                    ),
+                ));
             }
             if p.name.trim().is_empty() || !names.insert(p.name.clone()) {
-                return Err(bad(&format!("{field}.name"), format!("must be a unique, non-empty name, got {:?}", p.name)));
+                return Err(bad(
+                    &format!("{field}.name"),
+                    format!("must be a unique, non-empty name, got {:?}", p.name),
+                ));
             }
         }
         Ok(())
@@ -489,7 +591,10 @@ impl Scenario {
             ppe_tolerance: self.ppe.tolerance,
             ppe_max_iterations: self.ppe.max_iterations,
             ppe_preconditioner: self.ppe.preconditioner,
-            domain: [DVec2::new(-layers, -layers), DVec2::new(self.tank.width + layers, self.tank.height + headroom)],
+            domain: [
+                DVec2::new(-layers, -layers),
+                DVec2::new(self.tank.width + layers, self.tank.height + headroom),
+            ],
         }
     }
 
@@ -498,7 +603,9 @@ impl Scenario {
         let nx = ((x[1] - x[0]) / d0).round() as i64;
         let ny = ((y[1] - y[0]) / d0).round() as i64;
         (0..ny).flat_map(move |j| {
-            (0..nx).map(move |i| DVec2::new(x[0] + (i as f64 + 0.5) * d0, y[0] + (j as f64 + 0.5) * d0))
+            (0..nx).map(move |i| {
+                DVec2::new(x[0] + (i as f64 + 0.5) * d0, y[0] + (j as f64 + 0.5) * d0)
+            })
         })
     }
 
@@ -517,7 +624,8 @@ impl Scenario {
             ];
             if b.phase == BlockPhase::Mixture {
                 // Exactly round(f N) solid sites, chosen by a seeded Fisher–Yates shuffle.
-                let n_solid = (b.solid_fraction.unwrap_or(0.0) * sites.len() as f64).round() as usize;
+                let n_solid =
+                    (b.solid_fraction.unwrap_or(0.0) * sites.len() as f64).round() as usize;
                 let mut order: Vec<usize> = (0..sites.len()).collect();
                 let mut rng = SplitMix64(b.seed.unwrap_or(0));
                 for i in (1..order.len()).rev() {
@@ -534,7 +642,11 @@ impl Scenario {
         }
         let (w, h) = (self.tank.width, self.tank.height);
         let t = self.tank.wall_layers as f64 * d0;
-        for (x, y) in [([-t, 0.0], [-t, h]), ([w, w + t], [-t, h]), ([0.0, w], [-t, 0.0])] {
+        for (x, y) in [
+            ([-t, 0.0], [-t, h]),
+            ([w, w + t], [-t, h]),
+            ([0.0, w], [-t, 0.0]),
+        ] {
             for p in Self::lattice(d0, x, y) {
                 parts.push(p, Kind::Wall, NO_GATE);
             }
@@ -549,11 +661,19 @@ impl Scenario {
             for p in Self::lattice(d0, gb.x, gb.y) {
                 parts.push(p, Kind::Wall, g as u32);
             }
-            gates.push(Gate { open_at: gb.open_at, open: false });
+            gates.push(Gate {
+                open_at: gb.open_at,
+                open: false,
+            });
         }
         Setup {
             params: self.params(),
-            state: State { time: self.time.start, step: 0, particles: parts, gates },
+            state: State {
+                time: self.time.start,
+                step: 0,
+                particles: parts,
+                gates,
+            },
             probes: self.probes.clone(),
             output_interval: self.output.interval,
             end_time: self.time.end,

@@ -79,10 +79,14 @@ impl Simulation {
                 break Outcome::Completed;
             }
             if stop.load(Ordering::Relaxed) {
-                break Outcome::Stopped { reason: "stop requested".into() };
+                break Outcome::Stopped {
+                    reason: "stop requested".into(),
+                };
             }
             if !out.lost().is_empty() {
-                break Outcome::Stopped { reason: format!("output consumer failed: {}", out.lost().join(", ")) };
+                break Outcome::Stopped {
+                    reason: format!("output consumer failed: {}", out.lost().join(", ")),
+                };
             }
             let before = self.state.clone();
             match self.solver.step(&mut self.state) {
@@ -91,7 +95,11 @@ impl Simulation {
                     last_good = Some(Arc::new(make_frame(&self.solver, &before, &self.probes)));
                     let (step, time) = (before.step, before.time);
                     self.state = before;
-                    break Outcome::Failed { step, time, error: e.to_string() };
+                    break Outcome::Failed {
+                        step,
+                        time,
+                        error: e.to_string(),
+                    };
                 }
             }
         };
@@ -113,7 +121,11 @@ impl Simulation {
     }
 
     fn publish_frame(&self, out: &mut Broadcaster) {
-        out.publish(Message::Frame(Arc::new(make_frame(&self.solver, &self.state, &self.probes))));
+        out.publish(Message::Frame(Arc::new(make_frame(
+            &self.solver,
+            &self.state,
+            &self.probes,
+        ))));
     }
 
     /// Runs on a thread of its own ("the solver thread"); the handle gives the simulation back.

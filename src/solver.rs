@@ -83,7 +83,8 @@ impl Particles {
         self.kind.push(kind);
         self.gate.push(gate);
         self.number_density.push(0.0);
-        self.concentration.push(if kind == Kind::Solid { 1.0 } else { 0.0 });
+        self.concentration
+            .push(if kind == Kind::Solid { 1.0 } else { 0.0 });
         self.free_surface.push(false);
     }
     pub fn count(&self, kind: Kind) -> usize {
@@ -203,18 +204,54 @@ pub struct StepStats {
 /// returned; the caller keeps the last good state.
 #[derive(Clone, Debug, thiserror::Error)]
 pub enum SolverError {
-    #[error("step {step} at t = {time:.6} s: a {kind} particle (#{index}) is not finite (NaN or infinite {what})")]
-    NotFinite { step: u64, time: f64, index: usize, kind: &'static str, what: &'static str },
+    #[error(
+        "step {step} at t = {time:.6} s: a {kind} particle (#{index}) is not finite (NaN or infinite {what})"
+    )]
+    NotFinite {
+        step: u64,
+        time: f64,
+        index: usize,
+        kind: &'static str,
+        what: &'static str,
+    },
     #[error(
         "step {step} at t = {time:.6} s: a {kind} particle (#{index}) left the domain at ({x:.4}, {y:.4}) m"
     )]
-    LeftDomain { step: u64, time: f64, index: usize, kind: &'static str, x: f64, y: f64 },
-    #[error("step {step} at t = {time:.6} s: fluid speed {speed:.3} m/s exceeds the limit {limit} m/s (limits.max_speed)")]
-    TooFast { step: u64, time: f64, speed: f64, limit: f64 },
-    #[error("step {step} at t = {time:.6} s: time step {dt:.3e} s is below the minimum {min_dt:.3e} s (time.min_dt)")]
-    StepTooSmall { step: u64, time: f64, dt: f64, min_dt: f64 },
-    #[error("step {step} at t = {time:.6} s: pressure Poisson equation ({unknowns} unknowns): {source}")]
-    Ppe { step: u64, time: f64, unknowns: usize, source: PcgError },
+    LeftDomain {
+        step: u64,
+        time: f64,
+        index: usize,
+        kind: &'static str,
+        x: f64,
+        y: f64,
+    },
+    #[error(
+        "step {step} at t = {time:.6} s: fluid speed {speed:.3} m/s exceeds the limit {limit} m/s (limits.max_speed)"
+    )]
+    TooFast {
+        step: u64,
+        time: f64,
+        speed: f64,
+        limit: f64,
+    },
+    #[error(
+        "step {step} at t = {time:.6} s: time step {dt:.3e} s is below the minimum {min_dt:.3e} s (time.min_dt)"
+    )]
+    StepTooSmall {
+        step: u64,
+        time: f64,
+        dt: f64,
+        min_dt: f64,
+    },
+    #[error(
+        "step {step} at t = {time:.6} s: pressure Poisson equation ({unknowns} unknowns): {source}"
+    )]
+    Ppe {
+        step: u64,
+        time: f64,
+        unknowns: usize,
+        source: PcgError,
+    },
 }
 
 /// Reused buffers of one solver.
@@ -234,6 +271,9 @@ struct Workspace {
 
 const NONE: u32 = u32::MAX;
 
+/// PPE rows of one parallel chunk: entries per row, columns, values, sources.
+type RowChunk = (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>);
+
 pub struct Solver {
     pub params: Params,
     pub kernels: KernelSet,
@@ -250,7 +290,12 @@ impl Solver {
             params.re_viscous,
             params.re_ppe_laplacian,
         );
-        Self { params, kernels, timers: StageTimers::default(), work: Workspace::default() }
+        Self {
+            params,
+            kernels,
+            timers: StageTimers::default(),
+            work: Workspace::default(),
+        }
     }
 
     fn density(&self, kind: Kind) -> f64 {
@@ -272,7 +317,9 @@ impl Solver {
         if opened {
             let gates = state.gates.clone();
             let gate = state.particles.gate.clone();
-            state.particles.retain(|i| gate[i] == NO_GATE || !gates[gate[i] as usize].open);
+            state
+                .particles
+                .retain(|i| gate[i] == NO_GATE || !gates[gate[i] as usize].open);
         }
         opened
     }
@@ -280,7 +327,11 @@ impl Solver {
     /// The time-step rule (13): Δt = min(α_dt d0 / v_max, Δt_max).
     pub fn time_step(&self, v_max: f64) -> f64 {
         let p = &self.params;
-        if v_max > 0.0 { (p.courant * p.d0 / v_max).min(p.max_dt) } else { p.max_dt }
+        if v_max > 0.0 {
+            (p.courant * p.d0 / v_max).min(p.max_dt)
+        } else {
+            p.max_dt
+        }
     }
 
     /// Advances `state` by one step.
@@ -297,11 +348,21 @@ impl Solver {
             .map(|v| v.length())
             .fold(0.0, f64::max);
         if v_max > p.max_speed {
-            return Err(SolverError::TooFast { step, time, speed: v_max, limit: p.max_speed });
+            return Err(SolverError::TooFast {
+                step,
+                time,
+                speed: v_max,
+                limit: p.max_speed,
+            });
         }
         let dt = self.time_step(v_max);
         if dt < p.min_dt {
-            return Err(SolverError::StepTooSmall { step, time, dt, min_dt: p.min_dt });
+            return Err(SolverError::StepTooSmall {
+                step,
+                time,
+                dt,
+                min_dt: p.min_dt,
+            });
         }
         let re_max = k.max_re();
 
@@ -309,36 +370,49 @@ impl Solver {
         {
             let work = &mut self.work;
             let pos = &state.particles.pos;
-            self.timers.time(Stage::Neighbours, || work.cells.search(pos, re_max, &mut work.neighbors));
+            self.timers.time(Stage::Neighbours, || {
+                work.cells.search(pos, re_max, &mut work.neighbors)
+            });
         }
 
         // Explicit step (5)–(6): viscous and gravity terms, then r*.
-        let Workspace { neighbors: nb, vel_star, pos_star, .. } = &mut self.work;
+        let Workspace {
+            neighbors: nb,
+            vel_star,
+            pos_star,
+            ..
+        } = &mut self.work;
         self.timers.time(Stage::ExplicitStep, || {
             let parts = &mut state.particles;
             let nb = &*nb;
             let ratio = p.density_solid / p.density_liquid;
             let kind = &parts.kind;
             let (pos, vel) = (&parts.pos, &parts.vel);
-            parts.concentration[..n_fluid].par_iter_mut().enumerate().for_each(|(i, c)| {
-                let own = if kind[i] == Kind::Solid { 1.0 } else { 0.0 };
-                *c = concentration_at(
-                    pos[i],
-                    nb.of(i).iter().map(|&j| j as usize),
-                    pos,
-                    |j| kind[j].is_fluid().then(|| kind[j] == Kind::Solid),
-                    k.viscous.re,
-                )
-                .unwrap_or(own);
-            });
+            parts.concentration[..n_fluid]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, c)| {
+                    let own = if kind[i] == Kind::Solid { 1.0 } else { 0.0 };
+                    *c = concentration_at(
+                        pos[i],
+                        nb.of(i).iter().map(|&j| j as usize),
+                        pos,
+                        |j| kind[j].is_fluid().then(|| kind[j] == Kind::Solid),
+                        k.viscous.re,
+                    )
+                    .unwrap_or(own);
+                });
             let conc = &parts.concentration;
             vel_star.clear();
             vel_star.extend_from_slice(vel);
-            vel_star[..n_fluid].par_iter_mut().enumerate().for_each(|(i, u)| {
-                let nu = mixture_viscosity(p.viscosity, ratio, conc[i]);
-                let lap = operators::laplacian_vector(i, nb.of(i), pos, vel, &k.viscous);
-                *u += dt * (nu * lap + p.gravity);
-            });
+            vel_star[..n_fluid]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, u)| {
+                    let nu = mixture_viscosity(p.viscosity, ratio, conc[i]);
+                    let lap = operators::laplacian_vector(i, nb.of(i), pos, vel, &k.viscous);
+                    *u += dt * (nu * lap + p.gravity);
+                });
             pos_star.clear();
             pos_star.extend_from_slice(pos);
             for i in 0..n_fluid {
@@ -359,13 +433,21 @@ impl Solver {
                 );
             }
         });
-        check_particles(&self.work.pos_star, &self.work.vel_star, &state.particles.kind, &p, step, time)?;
+        check_particles(
+            &self.work.pos_star,
+            &self.work.vel_star,
+            &state.particles.kind,
+            &p,
+            step,
+            time,
+        )?;
 
         // Neighbours at r*.
         {
             let work = &mut self.work;
             self.timers.time(Stage::Neighbours, || {
-                work.cells.search(&work.pos_star, re_max, &mut work.neighbors)
+                work.cells
+                    .search(&work.pos_star, re_max, &mut work.neighbors)
             });
         }
 
@@ -376,9 +458,13 @@ impl Solver {
             let nb = &work.neighbors;
             let pos = &work.pos_star;
             let kind = &parts.kind;
-            parts.number_density.par_iter_mut().enumerate().for_each(|(i, nd)| {
-                *nd = operators::number_density(i, nb.of(i), pos, &k.number_density);
-            });
+            parts
+                .number_density
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, nd)| {
+                    *nd = operators::number_density(i, nb.of(i), pos, &k.number_density);
+                });
             let threshold = p.surface_beta * k.number_density.n0;
             for i in 0..n {
                 parts.free_surface[i] = parts.number_density[i] < threshold;
@@ -388,15 +474,16 @@ impl Solver {
             work.pressure_wall.extend((0..n).map(|i| {
                 kind[i] == Kind::Wall
                     && nb.of(i).iter().any(|&j| {
-                        kind[j as usize].is_fluid() && (pos[j as usize] - pos[i]).length_squared() <= re_g2
+                        kind[j as usize].is_fluid()
+                            && (pos[j as usize] - pos[i]).length_squared() <= re_g2
                     })
             }));
             work.unknown.clear();
             work.unknown.resize(n, NONE);
             let mut rows = 0u32;
-            for i in 0..n {
+            for (i, row) in work.unknown.iter_mut().enumerate() {
                 if (kind[i].is_fluid() || work.pressure_wall[i]) && !parts.free_surface[i] {
-                    work.unknown[i] = rows;
+                    *row = rows;
                     rows += 1;
                 }
             }
@@ -405,7 +492,7 @@ impl Solver {
             let in_pressure = |j: usize| kind[j].is_fluid() || work.pressure_wall[j];
             // One row per unknown; built in parallel per fixed chunk, joined in order.
             let row_ids: Vec<usize> = (0..n).filter(|&i| work.unknown[i] != NONE).collect();
-            let built: Vec<(Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>)> = row_ids
+            let built: Vec<RowChunk> = row_ids
                 .par_chunks(256)
                 .map(|chunk| {
                     let mut counts = Vec::with_capacity(chunk.len());
@@ -470,7 +557,8 @@ impl Solver {
                         counts.push(cols.len() - start);
                         let n_star = parts.number_density[i];
                         rhs.push(
-                            p.stabilization.source_relaxation * scale / (dt * dt) * (n_star - k.number_density.n0)
+                            p.stabilization.source_relaxation * scale / (dt * dt)
+                                * (n_star - k.number_density.n0)
                                 / k.number_density.n0,
                         );
                     }
@@ -490,7 +578,8 @@ impl Solver {
                 work.rhs.extend(r);
             }
             work.x.clear();
-            work.x.extend(row_ids.iter().map(|&i| parts.pressure[i].max(0.0)));
+            work.x
+                .extend(row_ids.iter().map(|&i| parts.pressure[i].max(0.0)));
             CsrMatrix::try_from_csr_data(rows, rows, offsets, cols, vals)
                 .expect("PPE rows are built sorted with their diagonal")
         });
@@ -506,7 +595,12 @@ impl Solver {
             let (rhs, x) = (&work.rhs, &mut work.x);
             self.timers
                 .time(Stage::PpeSolve, || solve_pcg(&matrix, rhs, x, &settings))
-                .map_err(|source| SolverError::Ppe { step, time, unknowns: matrix.nrows(), source })?
+                .map_err(|source| SolverError::Ppe {
+                    step,
+                    time,
+                    unknowns: matrix.nrows(),
+                    source,
+                })?
         };
 
         // Correction (8), (12).
@@ -515,7 +609,11 @@ impl Solver {
             let work = &self.work;
             for i in 0..n {
                 let row = work.unknown[i];
-                let mut pi = if row != NONE { work.x[row as usize] } else { 0.0 };
+                let mut pi = if row != NONE {
+                    work.x[row as usize]
+                } else {
+                    0.0
+                };
                 if p.stabilization.negative_pressure_clamp && pi < 0.0 {
                     pi = 0.0;
                 }
@@ -542,13 +640,24 @@ impl Solver {
                 })
                 .collect();
             for i in 0..n_fluid {
-                let rho = if kind[i] == Kind::Solid { p.density_solid } else { p.density_liquid };
+                let rho = if kind[i] == Kind::Solid {
+                    p.density_solid
+                } else {
+                    p.density_liquid
+                };
                 let u_new = work.vel_star[i] - dt / rho * grads[i];
                 parts.pos[i] = work.pos_star[i] + dt * (u_new - work.vel_star[i]);
                 parts.vel[i] = u_new;
             }
         });
-        check_particles(&state.particles.pos, &state.particles.vel, &state.particles.kind, &p, step, time)?;
+        check_particles(
+            &state.particles.pos,
+            &state.particles.vel,
+            &state.particles.kind,
+            &p,
+            step,
+            time,
+        )?;
 
         state.time += dt;
         state.step += 1;
@@ -635,9 +744,9 @@ fn collide(
             v
         })
         .collect();
-    for i in 0..n_fluid {
-        pos[i] += dt * (new_vel[i] - vel[i]);
-        vel[i] = new_vel[i];
+    for ((p, v), nv) in pos.iter_mut().zip(vel.iter_mut()).zip(&new_vel) {
+        *p += dt * (*nv - *v);
+        *v = *nv;
     }
 }
 
@@ -652,11 +761,28 @@ fn check_particles(
     let [lo, hi] = p.domain;
     for (i, (x, v)) in pos.iter().zip(vel).enumerate() {
         if !x.is_finite() || !v.is_finite() {
-            let what = if x.is_finite() { "velocity" } else { "position" };
-            return Err(SolverError::NotFinite { step, time, index: i, kind: kind[i].name(), what });
+            let what = if x.is_finite() {
+                "velocity"
+            } else {
+                "position"
+            };
+            return Err(SolverError::NotFinite {
+                step,
+                time,
+                index: i,
+                kind: kind[i].name(),
+                what,
+            });
         }
         if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
-            return Err(SolverError::LeftDomain { step, time, index: i, kind: kind[i].name(), x: x.x, y: x.y });
+            return Err(SolverError::LeftDomain {
+                step,
+                time,
+                index: i,
+                kind: kind[i].name(),
+                x: x.x,
+                y: x.y,
+            });
         }
     }
     Ok(())

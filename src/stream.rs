@@ -147,7 +147,10 @@ impl Mailbox {
 }
 
 enum Subscriber {
-    Every { name: String, tx: SyncSender<Message> },
+    Every {
+        name: String,
+        tx: SyncSender<Message>,
+    },
     Latest(Arc<Mailbox>),
 }
 
@@ -174,7 +177,10 @@ impl Broadcaster {
     /// Subscribes a queue of every message.
     pub fn subscribe_every(&mut self, name: &str, capacity: usize) -> Receiver<Message> {
         let (tx, rx) = sync_channel(capacity.max(1));
-        self.subscribers.push(Subscriber::Every { name: name.to_string(), tx });
+        self.subscribers.push(Subscriber::Every {
+            name: name.to_string(),
+            tx,
+        });
         rx
     }
 

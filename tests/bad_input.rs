@@ -21,7 +21,9 @@ y = 0.02
 "#;
 
 fn error_of(text: &str) -> String {
-    Scenario::from_toml(text, "case.toml").expect_err("must be rejected").to_string()
+    Scenario::from_toml(text, "case.toml")
+        .expect_err("must be rejected")
+        .to_string()
 }
 
 fn assert_mentions(msg: &str, parts: &[&str]) {
@@ -52,7 +54,10 @@ fn an_unknown_field_is_named() {
 #[test]
 fn non_positive_density_and_d0_are_rejected() {
     let msg = error_of(&GOOD.replace("d0 = 0.01", "d0 = 0.01\ndensity_solid = -2650.0"));
-    assert_mentions(&msg, &["case.toml", "physics.density_solid", "positive", "-2650"]);
+    assert_mentions(
+        &msg,
+        &["case.toml", "physics.density_solid", "positive", "-2650"],
+    );
     let msg = error_of(&GOOD.replace("d0 = 0.01", "d0 = 0.0"));
     assert_mentions(&msg, &["case.toml", "physics.d0", "positive"]);
 }
@@ -65,7 +70,8 @@ fn a_block_outside_the_tank_is_rejected() {
 
 #[test]
 fn overlapping_blocks_are_rejected() {
-    let text = format!("{GOOD}\n[[blocks]]\nphase = \"solid\"\nx = [0.05, 0.1]\ny = [0.05, 0.15]\n");
+    let text =
+        format!("{GOOD}\n[[blocks]]\nphase = \"solid\"\nx = [0.05, 0.1]\ny = [0.05, 0.15]\n");
     let msg = error_of(&text);
     assert_mentions(&msg, &["case.toml", "blocks[1]", "overlaps blocks[0]"]);
     let text = format!("{GOOD}\n[[walls]]\nx = [0.0, 0.05]\ny = [0.09, 0.12]\n");
@@ -87,7 +93,10 @@ fn a_block_off_the_particle_lattice_is_rejected() {
 #[test]
 fn a_mixture_without_a_solid_fraction_is_rejected() {
     let msg = error_of(&GOOD.replace("phase = \"liquid\"", "phase = \"mixture\""));
-    assert_mentions(&msg, &["blocks[0].solid_fraction", "needs a solid_fraction"]);
+    assert_mentions(
+        &msg,
+        &["blocks[0].solid_fraction", "needs a solid_fraction"],
+    );
 }
 
 fn cli() -> Command {
@@ -105,13 +114,23 @@ fn the_cli_reports_a_bad_file_without_a_panic() {
     let dir = scratch("badfile");
     let file = dir.join("bad.toml");
     std::fs::write(&file, GOOD.replace("d0 = 0.01", "d0 = -1.0")).unwrap();
-    let out = cli().args(["run", file.to_str().unwrap(), "--out"]).arg(dir.join("out")).output().unwrap();
+    let out = cli()
+        .args(["run", file.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert_mentions(&err, &["error:", "bad.toml", "physics.d0"]);
     assert!(!err.contains("panicked"), "{err}");
-    let out = cli().args(["run", dir.join("missing.toml").to_str().unwrap()]).output().unwrap();
-    assert_mentions(&String::from_utf8_lossy(&out.stderr), &["missing.toml", "cannot read"]);
+    let out = cli()
+        .args(["run", dir.join("missing.toml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_mentions(
+        &String::from_utf8_lossy(&out.stderr),
+        &["missing.toml", "cannot read"],
+    );
 }
 
 /// Root can write anywhere, so the unwritable folder is one under a regular file.
@@ -120,9 +139,16 @@ fn an_unwritable_out_fails_before_the_run_starts() {
     let dir = scratch("unwritable");
     let blocker = dir.join("a-file");
     std::fs::write(&blocker, "not a folder").unwrap();
-    let out = cli().args(["run", "hydrostatic", "--until", "0.01", "--out"]).arg(blocker.join("out")).output().unwrap();
+    let out = cli()
+        .args(["run", "hydrostatic", "--until", "0.01", "--out"])
+        .arg(blocker.join("out"))
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert_mentions(&err, &["error:", "cannot create the output directory", "a-file/out"]);
+    assert_mentions(
+        &err,
+        &["error:", "cannot create the output directory", "a-file/out"],
+    );
     assert!(!err.contains("panicked"), "{err}");
 }

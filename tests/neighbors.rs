@@ -6,7 +6,10 @@ use sediment_mps::geometry::{CellList, NeighborList, reference_search};
 struct Lcg(u64);
 impl Lcg {
     fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
@@ -21,7 +24,9 @@ fn cell_list(pos: &[DVec2], re: f64) -> NeighborList {
 fn random_layouts_match_the_reference() {
     let mut rng = Lcg(42);
     for (n, re) in [(10, 0.3), (700, 0.05), (1500, 0.031)] {
-        let pos: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.uniform() * 1.3, rng.uniform() * 0.4)).collect();
+        let pos: Vec<DVec2> = (0..n)
+            .map(|_| DVec2::new(rng.uniform() * 1.3, rng.uniform() * 0.4))
+            .collect();
         let fast = cell_list(&pos, re);
         assert_eq!(fast, reference_search(&pos, re), "n = {n}, re = {re}");
         assert!(fast.pair_count() > 0);
@@ -33,14 +38,19 @@ fn random_layouts_match_the_reference() {
 #[test]
 fn lattice_pairs_exactly_at_re_are_included() {
     let h = 0.25;
-    let pos: Vec<DVec2> = (0..40).flat_map(|i| (0..30).map(move |j| DVec2::new(i as f64 * h, j as f64 * h))).collect();
+    let pos: Vec<DVec2> = (0..40)
+        .flat_map(|i| (0..30).map(move |j| DVec2::new(i as f64 * h, j as f64 * h)))
+        .collect();
     let re = 2.0 * h;
     let fast = cell_list(&pos, re);
     assert_eq!(fast, reference_search(&pos, re));
     // An interior particle: 4 at h, 4 at √2 h, 4 at 2h = re.
     let i = 20 * 30 + 15;
     assert_eq!(fast.of(i).len(), 12);
-    assert!(fast.of(i).contains(&((20 * 30 + 17) as u32)), "the pair at exactly re is missing");
+    assert!(
+        fast.of(i).contains(&((20 * 30 + 17) as u32)),
+        "the pair at exactly re is missing"
+    );
 }
 
 #[test]
@@ -49,7 +59,9 @@ fn repeated_searches_reuse_buffers_correctly() {
     let mut out = NeighborList::default();
     let mut rng = Lcg(7);
     for n in [300, 50, 900] {
-        let pos: Vec<DVec2> = (0..n).map(|_| DVec2::new(rng.uniform(), rng.uniform())).collect();
+        let pos: Vec<DVec2> = (0..n)
+            .map(|_| DVec2::new(rng.uniform(), rng.uniform()))
+            .collect();
         cl.search(&pos, 0.07, &mut out);
         assert_eq!(out, reference_search(&pos, 0.07));
     }

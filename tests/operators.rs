@@ -16,7 +16,12 @@ fn n0_and_lambda0_of_re_2_1_match_hand_sums() {
     let k = LatticeConstants::square_lattice(d0, 2.1 * d0);
     // Only rounding separates the two sums.
     assert!((k.n0 - n0).abs() < 1e-12, "n0 {} vs {}", k.n0, n0);
-    assert!((k.lambda0 - lambda0).abs() < 1e-16, "λ0 {} vs {}", k.lambda0, lambda0);
+    assert!(
+        (k.lambda0 - lambda0).abs() < 1e-16,
+        "λ0 {} vs {}",
+        k.lambda0,
+        lambda0
+    );
     assert!((k.n0 - 6.539697).abs() < 1e-6);
 }
 
@@ -24,7 +29,14 @@ fn n0_and_lambda0_of_re_2_1_match_hand_sums() {
 #[test]
 fn n0_and_lambda0_of_re_3_1_match_hand_sums() {
     let d0 = 1.0;
-    let shells = [(4.0, 1.0f64), (4.0, 2.0), (4.0, 4.0), (8.0, 5.0), (4.0, 8.0), (4.0, 9.0)];
+    let shells = [
+        (4.0, 1.0f64),
+        (4.0, 2.0),
+        (4.0, 4.0),
+        (8.0, 5.0),
+        (4.0, 8.0),
+        (4.0, 9.0),
+    ];
     let (mut n0, mut wr2) = (0.0, 0.0);
     for (count, r2) in shells {
         let w = 3.1 / r2.sqrt() - 1.0;
@@ -33,7 +45,12 @@ fn n0_and_lambda0_of_re_3_1_match_hand_sums() {
     }
     let k = LatticeConstants::square_lattice(d0, 3.1 * d0);
     assert!((k.n0 - n0).abs() < 1e-12, "n0 {} vs {}", k.n0, n0);
-    assert!((k.lambda0 - wr2 / n0).abs() < 1e-12, "λ0 {} vs {}", k.lambda0, wr2 / n0);
+    assert!(
+        (k.lambda0 - wr2 / n0).abs() < 1e-12,
+        "λ0 {} vs {}",
+        k.lambda0,
+        wr2 / n0
+    );
 }
 
 #[test]
@@ -54,7 +71,9 @@ fn lattice(d0: f64, re: f64) -> (Vec<DVec2>, Vec<u32>) {
             }
         }
     }
-    let nb = (1..pos.len() as u32).filter(|&j| (pos[j as usize] - pos[0]).length() <= re).collect();
+    let nb = (1..pos.len() as u32)
+        .filter(|&j| (pos[j as usize] - pos[0]).length() <= re)
+        .collect();
     (pos, nb)
 }
 
@@ -68,13 +87,24 @@ fn laplacian_of_a_quadratic_is_exact_in_a_full_neighbourhood() {
         let (pos, nb) = lattice(d0, k.re);
         let phi: Vec<f64> = pos
             .iter()
-            .map(|p| 3.0 * p.x * p.x + 5.0 * p.y * p.y + 7.0 * p.x * p.y + 11.0 * p.x - 2.0 * p.y + 1.0)
+            .map(|p| {
+                3.0 * p.x * p.x + 5.0 * p.y * p.y + 7.0 * p.x * p.y + 11.0 * p.x - 2.0 * p.y + 1.0
+            })
             .collect();
         let lap = operators::laplacian_scalar(0, &nb, &pos, &phi, &k);
-        assert!((lap - 16.0).abs() < 1e-9 * 16.0, "re = {re_d0} d0: ∇²φ = {lap}, expected 16");
-        let u: Vec<DVec2> = pos.iter().map(|p| DVec2::new(p.x * p.x, p.x * p.y)).collect();
+        assert!(
+            (lap - 16.0).abs() < 1e-9 * 16.0,
+            "re = {re_d0} d0: ∇²φ = {lap}, expected 16"
+        );
+        let u: Vec<DVec2> = pos
+            .iter()
+            .map(|p| DVec2::new(p.x * p.x, p.x * p.y))
+            .collect();
         let lap_u = operators::laplacian_vector(0, &nb, &pos, &u, &k);
-        assert!((lap_u - DVec2::new(2.0, 0.0)).length() < 1e-9, "vector Laplacian {lap_u}");
+        assert!(
+            (lap_u - DVec2::new(2.0, 0.0)).length() < 1e-9,
+            "vector Laplacian {lap_u}"
+        );
     }
 }
 
@@ -87,12 +117,19 @@ fn gradient_of_a_linear_field_is_exact_in_a_full_neighbourhood() {
     let g = DVec2::new(-9810.0, 250.0);
     let p: Vec<f64> = pos.iter().map(|r| g.dot(*r) + 1000.0).collect();
     let grad = operators::gradient(0, &nb, &pos, &p, p[0], &k);
-    assert!((grad - g).length() < 1e-9 * g.length(), "∇p = {grad}, expected {g}");
-    // With p̂ = min p_j (Koshizuka & Oka) the gradient is no longer exact but pushes
-    // away from every neighbour: it points along g still and is larger.
+    assert!(
+        (grad - g).length() < 1e-9 * g.length(),
+        "∇p = {grad}, expected {g}"
+    );
+    // With p̂ = min p_j (Koshizuka & Oka) every pair force is repulsive; the extra term
+    // (p_i − p̂) Σ r_ij w / r² vanishes by the lattice's symmetry, so the result is the same.
     let p_hat = nb.iter().map(|&j| p[j as usize]).fold(p[0], f64::min);
+    assert!(p_hat < p[0]);
     let stab = operators::gradient(0, &nb, &pos, &p, p_hat, &k);
-    assert!(stab.dot(g) > 0.0 && stab.length() > grad.length());
+    assert!(
+        (stab - g).length() < 1e-9 * g.length(),
+        "stabilised ∇p = {stab}, expected {g}"
+    );
 }
 
 #[test]

@@ -34,10 +34,17 @@ fn pcg_matches_a_dense_cholesky_solve() {
     let (a, dense) = ppe_like(12);
     let n = a.nrows();
     let b: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
-    let exact = dense.cholesky().unwrap().solve(&DVector::from_vec(b.clone()));
+    let exact = dense
+        .cholesky()
+        .unwrap()
+        .solve(&DVector::from_vec(b.clone()));
     for pre in [Preconditioner::IncompleteCholesky, Preconditioner::Jacobi] {
         let mut x = vec![0.0; n];
-        let s = PcgSettings { tolerance: 1e-12, max_iterations: 500, preconditioner: pre };
+        let s = PcgSettings {
+            tolerance: 1e-12,
+            max_iterations: 500,
+            preconditioner: pre,
+        };
         let report = solve_pcg(&a, &b, &mut x, &s).unwrap();
         assert!(report.relative_residual <= 1e-12);
         // cond(A) < 10 here, so a 1e-12 residual bounds the error near 1e-11.
@@ -52,7 +59,11 @@ fn incomplete_cholesky_needs_fewer_iterations_than_jacobi() {
     let b = vec![1.0; a.nrows()];
     let iters = |pre| {
         let mut x = vec![0.0; a.nrows()];
-        let s = PcgSettings { tolerance: 1e-8, max_iterations: 1000, preconditioner: pre };
+        let s = PcgSettings {
+            tolerance: 1e-8,
+            max_iterations: 1000,
+            preconditioner: pre,
+        };
         solve_pcg(&a, &b, &mut x, &s).unwrap().iterations
     };
     assert!(iters(Preconditioner::IncompleteCholesky) < iters(Preconditioner::Jacobi));
@@ -62,9 +73,16 @@ fn incomplete_cholesky_needs_fewer_iterations_than_jacobi() {
 fn a_warm_start_at_the_solution_needs_no_iteration() {
     let (a, dense) = ppe_like(6);
     let b = vec![2.0; a.nrows()];
-    let exact = dense.cholesky().unwrap().solve(&DVector::from_vec(b.clone()));
+    let exact = dense
+        .cholesky()
+        .unwrap()
+        .solve(&DVector::from_vec(b.clone()));
     let mut x: Vec<f64> = exact.iter().copied().collect();
-    let s = PcgSettings { tolerance: 1e-8, max_iterations: 10, preconditioner: Preconditioner::IncompleteCholesky };
+    let s = PcgSettings {
+        tolerance: 1e-8,
+        max_iterations: 10,
+        preconditioner: Preconditioner::IncompleteCholesky,
+    };
     assert_eq!(solve_pcg(&a, &b, &mut x, &s).unwrap().iterations, 0);
 }
 
@@ -73,7 +91,11 @@ fn too_few_iterations_is_a_clear_error() {
     let (a, _) = ppe_like(20);
     let b = vec![1.0; a.nrows()];
     let mut x = vec![0.0; a.nrows()];
-    let s = PcgSettings { tolerance: 1e-12, max_iterations: 2, preconditioner: Preconditioner::Jacobi };
+    let s = PcgSettings {
+        tolerance: 1e-12,
+        max_iterations: 2,
+        preconditioner: Preconditioner::Jacobi,
+    };
     let err = solve_pcg(&a, &b, &mut x, &s).unwrap_err();
     assert!(matches!(err, PcgError::NotConverged { iterations: 2, .. }));
     assert!(err.to_string().contains("did not converge"));

@@ -9,7 +9,10 @@ use sediment_mps::stream::Outcome;
 
 /// The hydrostatic column with steps 50 times the 1 ms cap and no CFL limit diverges.
 fn diverging() -> String {
-    builtin("hydrostatic").replace("[time]\nend = 3.0", "[time]\nend = 3.0\nmax_dt = 0.05\ncourant = 100.0")
+    builtin("hydrostatic").replace(
+        "[time]\nend = 3.0",
+        "[time]\nend = 3.0\nmax_dt = 0.05\ncourant = 100.0",
+    )
 }
 
 #[test]
@@ -34,25 +37,51 @@ fn a_diverging_run_stops_with_step_time_and_cause_and_keeps_its_outputs() {
         panic!("expected a failure, got {:?}", report.end.outcome)
     };
     assert!(*time < 3.0);
-    assert!(error.contains(&format!("step {step}")) && error.contains("t = "), "{error}");
     assert!(
-        ["left the domain", "not finite", "exceeds the limit", "did not converge", "broke down"]
-            .iter()
-            .any(|c| error.contains(c)),
+        error.contains(&format!("step {step}")) && error.contains("t = "),
+        "{error}"
+    );
+    assert!(
+        [
+            "left the domain",
+            "not finite",
+            "exceeds the limit",
+            "did not converge",
+            "broke down"
+        ]
+        .iter()
+        .any(|c| error.contains(c)),
         "no cause in {error}"
     );
-    let msg = headless::outcome_result(&report.end, &out).unwrap_err().to_string();
+    let msg = headless::outcome_result(&report.end, &out)
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("last_good_state.csv"), "{msg}");
     // What was written stays readable: every step up to the failure, the summary, the state.
     let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
-    assert_eq!(steps.lines().count() as u64, 1 + step, "one line per completed step");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        steps.lines().count() as u64,
+        1 + step,
+        "one line per completed step"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "failed");
     assert_eq!(summary["error"].as_str().unwrap(), error);
     let state = std::fs::read_to_string(out.join("last_good_state.csv")).unwrap();
-    assert_eq!(state.lines().count(), 2 + 600 + 392, "header lines and every particle");
+    assert_eq!(
+        state.lines().count(),
+        2 + 600 + 392,
+        "header lines and every particle"
+    );
     assert!(!state.contains("NaN"));
-    assert!(std::fs::read_to_string(out.join("probes.csv")).unwrap().lines().count() >= 2);
+    assert!(
+        std::fs::read_to_string(out.join("probes.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            >= 2
+    );
 }
 
 /// The same scenario on one and on two rayon threads gives bit-identical particles.
@@ -64,8 +93,16 @@ fn one_and_two_threads_give_bit_identical_positions() {
     assert!(one.sim.state.step > 20);
     assert_eq!(one.sim.state.step, two.sim.state.step);
     let bits = |s: &sediment_mps::solver::State| -> Vec<(u64, u64, u64, u64)> {
-        s.particles.pos.iter().zip(&s.particles.vel).map(|(p, v)| (p.x.to_bits(), p.y.to_bits(), v.x.to_bits(), v.y.to_bits())).collect()
+        s.particles
+            .pos
+            .iter()
+            .zip(&s.particles.vel)
+            .map(|(p, v)| (p.x.to_bits(), p.y.to_bits(), v.x.to_bits(), v.y.to_bits()))
+            .collect()
     };
-    assert!(bits(&one.sim.state) == bits(&two.sim.state), "positions differ between 1 and 2 threads");
+    assert!(
+        bits(&one.sim.state) == bits(&two.sim.state),
+        "positions differ between 1 and 2 threads"
+    );
     assert_eq!(one.frames.len(), two.frames.len());
 }

@@ -31,14 +31,25 @@ pub fn run(text: &str, label: &str, until: Option<f64>, threads: usize) -> Run {
     }
     let frames = Arc::new(Mutex::new(Vec::new()));
     let mut stream = Broadcaster::new();
-    let h = stream.attach("collect", Box::new(Collect(frames.clone())), Delivery::Every { capacity: 64 });
+    let h = stream.attach(
+        "collect",
+        Box::new(Collect(frames.clone())),
+        Delivery::Every { capacity: 64 },
+    );
     let sim = Simulation::new(setup);
-    let (sim, end) = sim.spawn(stream, Arc::new(AtomicBool::new(false)), Some(threads)).join().unwrap();
+    let (sim, end) = sim
+        .spawn(stream, Arc::new(AtomicBool::new(false)), Some(threads))
+        .join()
+        .unwrap();
     h.join().unwrap().unwrap();
     let frames = std::mem::take(&mut *frames.lock().unwrap());
     Run { sim, end, frames }
 }
 
 pub fn builtin(name: &str) -> &'static str {
-    sediment_mps::scenario::BUILTIN.iter().find(|(n, _)| *n == name).unwrap().1
+    sediment_mps::scenario::BUILTIN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap()
+        .1
 }
