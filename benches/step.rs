@@ -2,7 +2,11 @@
 //! `cargo bench --bench step`
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use nalgebra::DMatrix;
+use nalgebra_sparse::CscMatrix;
+use nalgebra_sparse::factorization::CscCholesky;
 use sediment_mps::geometry::{CellList, NeighborList};
+use sediment_mps::linalg::{PcgSettings, Preconditioner, solve_pcg};
 use sediment_mps::scenario::{GOTOH_FREDSOE_2000, Scenario};
 use sediment_mps::solver::Solver;
 
@@ -21,6 +25,24 @@ fn paper_case_step(c: &mut Criterion) {
             |mut s| solver.step(&mut s).unwrap(),
             BatchSize::LargeInput,
         )
+    });
+    // The PPE of that step: ICCG (the solver's choice) against nalgebra-sparse's direct
+    // sparse Cholesky (no fill-reducing ordering), both from zero.
+    let (a, rhs) = solver.last_ppe_system().unwrap();
+    let (a, rhs) = (a.clone(), rhs.to_vec());
+    let settings = PcgSettings { tolerance: 1e-8, max_iterations: 5000, preconditioner: Preconditioner::IncompleteCholesky };
+    c.bench_function("paper case PPE: ICCG from zero", |b| {
+        b.iter(|| {
+            let mut x = vec![0.0; rhs.len()];
+            solve_pcg(&a, &rhs, &mut x, &settings).unwrap()
+        })
+    });
+    let csc = CscMatrix::from(&a);
+    c.bench_function("paper case PPE: nalgebra-sparse CscCholesky", |b| {
+        b.iter(|| {
+            let chol = CscCholesky::factor(&csc).unwrap();
+            chol.solve(&DMatrix::from_column_slice(rhs.len(), 1, &rhs))
+        })
     });
     let re = solver.kernels.max_re();
     let mut cells = CellList::default();

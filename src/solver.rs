@@ -267,6 +267,8 @@ struct Workspace {
     pressure_wall: Vec<bool>,
     rhs: Vec<f64>,
     x: Vec<f64>,
+    /// The last step's PPE matrix, kept for inspection and benchmarks.
+    matrix: Option<CsrMatrix<f64>>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -662,6 +664,8 @@ impl Solver {
         state.time += dt;
         state.step += 1;
         self.timers.count_step();
+        let unknowns = matrix.nrows();
+        self.work.matrix = Some(matrix);
         let parts = &state.particles;
         Ok(StepStats {
             step: state.step,
@@ -670,12 +674,17 @@ impl Solver {
             v_max,
             ppe_iterations: report.iterations,
             ppe_residual: report.relative_residual,
-            ppe_unknowns: matrix.nrows(),
+            ppe_unknowns: unknowns,
             free_surface: parts.free_surface[..n_fluid].iter().filter(|&&f| f).count(),
             liquid: parts.count(Kind::Liquid),
             solid: parts.count(Kind::Solid),
             wall: parts.count(Kind::Wall),
         })
+    }
+
+    /// The pressure Poisson system A p = b of the last step.
+    pub fn last_ppe_system(&self) -> Option<(&CsrMatrix<f64>, &[f64])> {
+        self.work.matrix.as_ref().map(|m| (m, self.work.rhs.as_slice()))
     }
 
     /// Solid concentration (22) at a point, over the fluid particles within the viscous radius.
