@@ -30,7 +30,11 @@ fn paper_case_step(c: &mut Criterion) {
     // sparse Cholesky (no fill-reducing ordering), both from zero.
     let (a, rhs) = solver.last_ppe_system().unwrap();
     let (a, rhs) = (a.clone(), rhs.to_vec());
-    let settings = PcgSettings { tolerance: 1e-8, max_iterations: 5000, preconditioner: Preconditioner::IncompleteCholesky };
+    let settings = PcgSettings {
+        tolerance: 1e-8,
+        max_iterations: 5000,
+        preconditioner: Preconditioner::IncompleteCholesky,
+    };
     c.bench_function("paper case PPE: ICCG from zero", |b| {
         b.iter(|| {
             let mut x = vec![0.0; rhs.len()];

@@ -684,7 +684,10 @@ impl Solver {
 
     /// The pressure Poisson system A p = b of the last step.
     pub fn last_ppe_system(&self) -> Option<(&CsrMatrix<f64>, &[f64])> {
-        self.work.matrix.as_ref().map(|m| (m, self.work.rhs.as_slice()))
+        self.work
+            .matrix
+            .as_ref()
+            .map(|m| (m, self.work.rhs.as_slice()))
     }
 
     /// Solid concentration (22) at a point, over the fluid particles within the viscous radius.

@@ -7,18 +7,19 @@ use common::{builtin, run};
 use sediment_mps::headless::{self, RunOptions};
 use sediment_mps::stream::Outcome;
 
-/// The hydrostatic column with steps 50 times the 1 ms cap and no CFL limit diverges.
+/// The hydrostatic column with steps 5 times the 1 ms cap and no CFL limit diverges
+/// (after about 70 steps here).
 fn diverging() -> String {
     builtin("hydrostatic").replace(
         "[time]\nend = 3.0",
-        "[time]\nend = 3.0\nmax_dt = 0.05\ncourant = 100.0",
+        "[time]\nend = 3.0\nmax_dt = 0.005\ncourant = 100.0",
     )
 }
 
 #[test]
 fn a_diverging_run_stops_with_step_time_and_cause_and_keeps_its_outputs() {
     let text = diverging();
-    assert!(text.contains("max_dt = 0.05"));
+    assert!(text.contains("max_dt = 0.005"));
     let dir = std::env::temp_dir().join(format!("sediment-mps-blowup-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("diverging.toml");
@@ -36,7 +37,10 @@ fn a_diverging_run_stops_with_step_time_and_cause_and_keeps_its_outputs() {
     let Outcome::Failed { step, time, error } = &report.end.outcome else {
         panic!("expected a failure, got {:?}", report.end.outcome)
     };
-    assert!(*time < 3.0);
+    assert!(
+        *time < 3.0 && *step > 10,
+        "it should run a while before it diverges"
+    );
     assert!(
         error.contains(&format!("step {step}")) && error.contains("t = "),
         "{error}"
