@@ -9,6 +9,7 @@
 //! - [`scenario`]: TOML scenarios; [`simulation`]: the solver thread; [`stream`]: how
 //!   consumers receive its frames; [`output`], [`headless`]: the headless run.
 
+pub mod analysis;
 pub mod geometry;
 pub mod headless;
 pub mod kernel;

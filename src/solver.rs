@@ -366,7 +366,11 @@ impl Solver {
                 min_dt: p.min_dt,
             });
         }
+        // The explicit step needs every radius (the viscous one is the largest); the
+        // pressure stages at r* only the number-density, gradient and PPE radii, so the
+        // second search is made with those, which keeps its lists short.
         let re_max = k.max_re();
+        let re_pressure = k.number_density.re.max(k.gradient.re).max(k.ppe.re);
 
         // Neighbours at r_k.
         {
@@ -449,7 +453,7 @@ impl Solver {
             let work = &mut self.work;
             self.timers.time(Stage::Neighbours, || {
                 work.cells
-                    .search(&work.pos_star, re_max, &mut work.neighbors)
+                    .search(&work.pos_star, re_pressure, &mut work.neighbors)
             });
         }
 
