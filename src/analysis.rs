@@ -1,2 +1,806 @@
 //! Flow analysis of solver frames (no rendering dependency): the liquid velocity on a
-//! grid, vorticity, and eddy detection and tracking. Filled in by the analysis work.
+//! grid, vorticity, and eddy detection and tracking.
+//!
+//! The paper (Gotoh & Fredsøe 2000) describes the flow induced by the dumped sediment in
+//! terms of eddies: a counter-rotating pair A (left of the hopper) and A′ (right) by
+//! t ≈ 0.3 s, and later (t ≈ 0.6 s) a second pair B/B′ nearer the hopper axis. This module
+//! turns frames into those objects:
+//!
+//! 1. [`VelocityGrid`]: the fluid velocity interpolated to a regular grid of nodes with the
+//!    MPS weight function (a Shepard average), with nodes that no fluid reaches marked
+//!    empty.
+//! 2. [`VelocityGrid::gradient`]: the velocity gradient by central differences, giving the
+//!    vorticity ω and the Okubo–Weiss parameter W = s_n² + s_s² − ω².
+//! 3. [`detect_eddies`]: eddies as connected regions of W < −k·σ_W (Isern-Fontanet et al.
+//!    2003) with their centre, sense, circulation and size.
+//! 4. [`EddyTracker`]: persistent ids across frames and the paper's names A, A', B, B'.
+//!    [`write_eddies_csv`] writes them to `eddies.csv`.
+//!
+//! Everything here is deterministic: outputs are ordered by position or by id, never by
+//! hash order, so two runs over the same frames give byte-identical files.
+
+use crate::kernel::weight;
+use crate::stream::Frame;
+use anyhow::Context;
+use glam::DVec2;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+/// The default influence radius of the velocity interpolation in units of the particle
+/// size d0: 2.1 d0, the radius the paper uses for gradients, so a node sees the same
+/// neighbourhood (about 13 particles inside the fluid) a particle does.
+pub const DEFAULT_RE_OVER_D0: f64 = 2.1;
+
+/// The default smallest weight sum Σ_j w(|x − r_j|, re) for which a grid node counts as
+/// inside the fluid. 1.0 is the weight of a single particle at re/2. Inside a square
+/// lattice with re = 2.1 d0 every point gets a sum of about 10 or more, so no node inside
+/// the fluid is lost; a node above the free surface reaches 1.0 only within about 1.2 d0
+/// of the surface particles, so the fluid region is grown by about one particle size and
+/// no more (those nodes hold a one-sided average of the surface particles' velocity).
+pub const DEFAULT_MIN_WEIGHT_SUM: f64 = 1.0;
+
+/// The fluid velocity on a regular grid of nodes.
+///
+/// Node (i, j) lies at `lower + (i·h, j·h)` for `i < nx`, `j < ny` (h = spacing) and stands
+/// for a cell of area h² around it. A node without a velocity is *empty*: no fluid there
+/// (above the free surface, or outside the tank).
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocityGrid {
+    spacing: f64,
+    lower: DVec2,
+    nx: usize,
+    ny: usize,
+    /// Row-major (index j·nx + i); `None` for an empty node.
+    velocity: Vec<Option<DVec2>>,
+    /// The interpolation weight sum of each node (+∞ for a grid built from a function,
+    /// where every node is inside the flow).
+    weight_sum: Vec<f64>,
+}
+
+impl VelocityGrid {
+    /// The fluid (liquid and solid, not wall) velocity of a frame on the nodes of
+    /// [lower, upper] with the given spacing: u(x) = Σ_j u_j w(|x − r_j|, re) / Σ_j w over
+    /// the fluid particles within re (see [`DEFAULT_RE_OVER_D0`]), with nodes whose weight
+    /// sum is below [`DEFAULT_MIN_WEIGHT_SUM`] left empty.
+    ///
+    /// Walls are left out because their velocity is zero by construction: averaging them in
+    /// would damp the near-wall flow the eddies are made of. Solids are kept because the
+    /// mixture moves as one fluid and the eddies are in the mixture velocity.
+    ///
+    /// # Panics
+    /// If `spacing` or `re` is not positive and finite, or `upper` is not above `lower`.
+    pub fn from_frame(frame: &Frame, spacing: f64, re: f64, lower: DVec2, upper: DVec2) -> Self {
+        Self::from_frame_with_threshold(frame, spacing, re, lower, upper, DEFAULT_MIN_WEIGHT_SUM)
+    }
+
+    /// [`VelocityGrid::from_frame`] with an explicit emptiness threshold on the weight sum.
+    pub fn from_frame_with_threshold(
+        frame: &Frame,
+        spacing: f64,
+        re: f64,
+        lower: DVec2,
+        upper: DVec2,
+        min_weight_sum: f64,
+    ) -> Self {
+        assert!(
+            re.is_finite() && re > 0.0,
+            "influence radius must be positive, got {re}"
+        );
+        let (nx, ny) = node_counts(spacing, lower, upper);
+
+        // The fluid particles that can reach a node, binned into square buckets of side re
+        // over [lower − re, upper + re]: a node's neighbours within re are then all in the
+        // 3×3 buckets around its own, so the whole grid costs O(N + nodes) rather than
+        // O(N·nodes). Non-finite particles (a blown-up frame) are skipped.
+        let origin = lower - DVec2::splat(re);
+        let extent = upper + DVec2::splat(re) - origin;
+        let bx = (extent.x / re).ceil() as usize + 1;
+        let by = (extent.y / re).ceil() as usize + 1;
+        let bucket_of = |p: DVec2| -> Option<usize> {
+            let q = (p - origin) / re;
+            if !(q.x >= 0.0 && q.y >= 0.0) {
+                return None; // also rejects NaN
+            }
+            let (ix, iy) = (q.x as usize, q.y as usize);
+            (ix < bx && iy < by).then_some(iy * bx + ix)
+        };
+        let n = frame.pos.len();
+        let particles: Vec<(usize, usize)> = (0..n)
+            .filter(|&p| frame.kind[p].is_fluid() && frame.vel[p].is_finite())
+            .filter_map(|p| bucket_of(frame.pos[p]).map(|b| (b, p)))
+            .collect();
+        // Counting sort by bucket (compressed rows), stable in particle index, so sums run in
+        // a fixed order and the grid is bit-for-bit reproducible.
+        let mut start = vec![0usize; bx * by + 1];
+        for &(b, _) in &particles {
+            start[b + 1] += 1;
+        }
+        for b in 0..bx * by {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut members = vec![0usize; particles.len()];
+        for &(b, p) in &particles {
+            members[fill[b]] = p;
+            fill[b] += 1;
+        }
+
+        let mut velocity = vec![None; nx * ny];
+        let mut weight_sum = vec![0.0; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let x = lower + DVec2::new(i as f64, j as f64) * spacing;
+                let q = (x - origin) / re;
+                let (cx, cy) = (q.x as usize, q.y as usize);
+                let (mut sum_w, mut sum_wu) = (0.0, DVec2::ZERO);
+                for yy in cy.saturating_sub(1)..(cy + 2).min(by) {
+                    for xx in cx.saturating_sub(1)..(cx + 2).min(bx) {
+                        let b = yy * bx + xx;
+                        for &p in &members[start[b]..start[b + 1]] {
+                            let w = weight(x.distance(frame.pos[p]), re);
+                            if w > 0.0 {
+                                sum_w += w;
+                                sum_wu += w * frame.vel[p];
+                            }
+                        }
+                    }
+                }
+                let k = j * nx + i;
+                weight_sum[k] = sum_w;
+                if sum_w >= min_weight_sum && sum_w > 0.0 {
+                    velocity[k] = Some(sum_wu / sum_w);
+                }
+            }
+        }
+        Self {
+            spacing,
+            lower,
+            nx,
+            ny,
+            velocity,
+            weight_sum,
+        }
+    }
+
+    /// A grid of an analytic velocity field, every node non-empty: for tests and for
+    /// checking the analysis against known flows.
+    ///
+    /// # Panics
+    /// If `spacing` is not positive and finite, or `upper` is not above `lower`.
+    pub fn from_fn(
+        spacing: f64,
+        lower: DVec2,
+        upper: DVec2,
+        field: impl Fn(DVec2) -> DVec2,
+    ) -> Self {
+        let (nx, ny) = node_counts(spacing, lower, upper);
+        let mut velocity = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                velocity.push(Some(field(
+                    lower + DVec2::new(i as f64, j as f64) * spacing,
+                )));
+            }
+        }
+        Self {
+            spacing,
+            lower,
+            nx,
+            ny,
+            velocity,
+            weight_sum: vec![f64::INFINITY; nx * ny],
+        }
+    }
+
+    /// The node spacing h (m).
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+
+    /// The position of node (0, 0).
+    pub fn lower(&self) -> DVec2 {
+        self.lower
+    }
+
+    /// The number of nodes along x.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+
+    /// The number of nodes along y.
+    pub fn ny(&self) -> usize {
+        self.ny
+    }
+
+    /// The position of node (i, j).
+    pub fn node_position(&self, i: usize, j: usize) -> DVec2 {
+        self.lower + DVec2::new(i as f64, j as f64) * self.spacing
+    }
+
+    /// The velocity at node (i, j); `None` for an empty node or one outside the grid.
+    pub fn velocity(&self, i: usize, j: usize) -> Option<DVec2> {
+        if i < self.nx && j < self.ny {
+            self.velocity[j * self.nx + i]
+        } else {
+            None
+        }
+    }
+
+    /// Whether node (i, j) is empty (no fluid); nodes outside the grid are empty.
+    pub fn is_empty(&self, i: usize, j: usize) -> bool {
+        self.velocity(i, j).is_none()
+    }
+
+    /// The interpolation weight sum at node (i, j) (+∞ for [`VelocityGrid::from_fn`]).
+    ///
+    /// # Panics
+    /// If (i, j) is outside the grid.
+    pub fn weight_sum(&self, i: usize, j: usize) -> f64 {
+        self.weight_sum[j * self.nx + i]
+    }
+
+    /// The number of non-empty nodes.
+    pub fn non_empty_count(&self) -> usize {
+        self.velocity.iter().filter(|v| v.is_some()).count()
+    }
+
+    /// The velocity gradient at node (i, j) by central differences, or `None` where the
+    /// node or any of its four neighbours is empty or off the grid (one-sided differences
+    /// at the free surface would mix the fluid with the extrapolated surface layer).
+    pub fn gradient(&self, i: usize, j: usize) -> Option<VelocityGradient> {
+        if i == 0 || j == 0 {
+            return None;
+        }
+        self.velocity(i, j)?;
+        let east = self.velocity(i + 1, j)?;
+        let west = self.velocity(i - 1, j)?;
+        let north = self.velocity(i, j + 1)?;
+        let south = self.velocity(i, j - 1)?;
+        let d_dx = (east - west) / (2.0 * self.spacing);
+        let d_dy = (north - south) / (2.0 * self.spacing);
+        Some(VelocityGradient {
+            du_dx: d_dx.x,
+            dv_dx: d_dx.y,
+            du_dy: d_dy.x,
+            dv_dy: d_dy.y,
+        })
+    }
+
+    /// The vorticity ω = ∂v/∂x − ∂u/∂y at node (i, j) (s⁻¹; > 0 counter-clockwise).
+    pub fn vorticity(&self, i: usize, j: usize) -> Option<f64> {
+        self.gradient(i, j).map(|g| g.vorticity())
+    }
+
+    /// The Okubo–Weiss parameter W at node (i, j) (s⁻²; < 0 where rotation dominates).
+    pub fn okubo_weiss(&self, i: usize, j: usize) -> Option<f64> {
+        self.gradient(i, j).map(|g| g.okubo_weiss())
+    }
+
+    /// The vorticity of every node, row-major (index j·nx + i).
+    pub fn vorticity_field(&self) -> Vec<Option<f64>> {
+        self.map_nodes(|g| g.vorticity())
+    }
+
+    /// The Okubo–Weiss parameter of every node, row-major (index j·nx + i).
+    pub fn okubo_weiss_field(&self) -> Vec<Option<f64>> {
+        self.map_nodes(|g| g.okubo_weiss())
+    }
+
+    fn map_nodes(&self, f: impl Fn(&VelocityGradient) -> f64) -> Vec<Option<f64>> {
+        let mut out = Vec::with_capacity(self.nx * self.ny);
+        for j in 0..self.ny {
+            for i in 0..self.nx {
+                out.push(self.gradient(i, j).map(|g| f(&g)));
+            }
+        }
+        out
+    }
+}
+
+/// The number of nodes along x and y of [lower, upper] at the given spacing (the nodes
+/// stay inside the box; the small slack keeps an upper bound that is a whole number of
+/// spacings, like 1.5 / 0.005, from losing its last node to rounding).
+fn node_counts(spacing: f64, lower: DVec2, upper: DVec2) -> (usize, usize) {
+    assert!(
+        spacing.is_finite() && spacing > 0.0,
+        "grid spacing must be positive, got {spacing}"
+    );
+    assert!(
+        lower.is_finite() && upper.is_finite() && upper.x > lower.x && upper.y > lower.y,
+        "grid box must have upper > lower, got {lower} .. {upper}"
+    );
+    let count = |len: f64| (len / spacing + 1e-9).floor() as usize + 1;
+    (count(upper.x - lower.x), count(upper.y - lower.y))
+}
+
+/// The velocity gradient at a node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityGradient {
+    pub du_dx: f64,
+    pub du_dy: f64,
+    pub dv_dx: f64,
+    pub dv_dy: f64,
+}
+
+impl VelocityGradient {
+    /// ω = ∂v/∂x − ∂u/∂y.
+    pub fn vorticity(&self) -> f64 {
+        self.dv_dx - self.du_dy
+    }
+
+    /// The normal strain s_n = ∂u/∂x − ∂v/∂y.
+    pub fn normal_strain(&self) -> f64 {
+        self.du_dx - self.dv_dy
+    }
+
+    /// The shear strain s_s = ∂v/∂x + ∂u/∂y.
+    pub fn shear_strain(&self) -> f64 {
+        self.dv_dx + self.du_dy
+    }
+
+    /// The Okubo–Weiss parameter W = s_n² + s_s² − ω².
+    pub fn okubo_weiss(&self) -> f64 {
+        self.normal_strain().powi(2) + self.shear_strain().powi(2) - self.vorticity().powi(2)
+    }
+}
+
+/// The sense of rotation of an eddy, seen with x to the right and y up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Rotation {
+    /// ω > 0.
+    CounterClockwise,
+    /// ω < 0.
+    Clockwise,
+}
+
+impl Rotation {
+    /// The sense of a vorticity (zero counts as clockwise; eddy nodes never have ω = 0,
+    /// since W < 0 needs ω² > 0).
+    pub fn from_vorticity(omega: f64) -> Self {
+        if omega > 0.0 {
+            Rotation::CounterClockwise
+        } else {
+            Rotation::Clockwise
+        }
+    }
+
+    /// "ccw" or "cw", as in `eddies.csv`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Rotation::CounterClockwise => "ccw",
+            Rotation::Clockwise => "cw",
+        }
+    }
+}
+
+/// The parameters of [`detect_eddies`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EddyParams {
+    /// k in the threshold W < −k·σ_W. Default 0.2, the value of Isern-Fontanet et al.
+    /// (2003): it keeps the cores where rotation clearly dominates strain and drops the
+    /// weak, noisy fringe where W hovers around zero.
+    pub okubo_weiss_factor: f64,
+    /// The fewest grid cells an eddy may have; smaller regions are particle noise. Default
+    /// 8 cells (at a 0.01 m grid, an equivalent radius of 1.6 cm, well below the paper's
+    /// eddies of about 5–10 cm and above the size of a few-particle fluctuation).
+    pub min_cells: usize,
+}
+
+impl Default for EddyParams {
+    fn default() -> Self {
+        Self {
+            okubo_weiss_factor: 0.2,
+            min_cells: 8,
+        }
+    }
+}
+
+/// One eddy of one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Eddy {
+    /// The vorticity-weighted centroid Σ ω x / Σ ω of its cells (m).
+    pub centre: DVec2,
+    pub rotation: Rotation,
+    /// Γ = Σ ω h² over its cells (m²/s; > 0 counter-clockwise).
+    pub circulation: f64,
+    /// The area of its cells, cells·h² (m²).
+    pub area: f64,
+    /// The equivalent radius sqrt(area/π) (m).
+    pub radius: f64,
+    /// The number of grid cells.
+    pub cells: usize,
+    /// The vorticity of largest magnitude among its cells (s⁻¹).
+    pub peak_vorticity: f64,
+}
+
+/// The eddies of a grid by the Okubo–Weiss criterion.
+///
+/// A node is rotation-dominated when W < −max(k·σ_W, ε), σ_W the standard deviation of W
+/// over the nodes where it is defined (see [`VelocityGrid::gradient`]) and ε = 10⁻⁹ times the
+/// mean of s_n² + s_s² + ω² there: a floor at rounding level, so that a flow with no
+/// rotation-dominated region at all (a uniform flow, where σ_W = 0, or a pure shear, where
+/// W = 0 up to rounding) gives no eddy rather than noise. An eddy is a 4-connected region
+/// of such nodes with the same sign of ω (so two touching eddies of opposite sense stay
+/// two) of at least `min_cells` nodes. Eddies come sorted by centre x, then y.
+pub fn detect_eddies(grid: &VelocityGrid, params: &EddyParams) -> Vec<Eddy> {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let gradients: Vec<Option<VelocityGradient>> = (0..nx * ny)
+        .map(|k| grid.gradient(k % nx, k / nx))
+        .collect();
+
+    // Statistics of W over the defined nodes.
+    let (mut count, mut sum_w, mut sum_w2, mut sum_mag) = (0usize, 0.0, 0.0, 0.0);
+    for g in gradients.iter().flatten() {
+        let w = g.okubo_weiss();
+        count += 1;
+        sum_w += w;
+        sum_w2 += w * w;
+        sum_mag += g.normal_strain().powi(2) + g.shear_strain().powi(2) + g.vorticity().powi(2);
+    }
+    if count == 0 {
+        return Vec::new();
+    }
+    let mean = sum_w / count as f64;
+    let sigma = (sum_w2 / count as f64 - mean * mean).max(0.0).sqrt();
+    let floor = 1e-9 * sum_mag / count as f64;
+    let threshold = -(params.okubo_weiss_factor * sigma).max(floor);
+
+    // +1 / −1: a rotation-dominated node of that sense; 0: not part of any eddy.
+    let sense: Vec<i8> = gradients
+        .iter()
+        .map(|g| match g {
+            Some(g) if g.okubo_weiss() < threshold => {
+                if g.vorticity() > 0.0 {
+                    1
+                } else {
+                    -1
+                }
+            }
+            _ => 0,
+        })
+        .collect();
+
+    // Flood fill in row-major order with an explicit stack (no recursion depth limit).
+    let cell_area = grid.spacing * grid.spacing;
+    let mut visited = vec![false; nx * ny];
+    let mut eddies = Vec::new();
+    let mut stack = Vec::new();
+    for seed in 0..nx * ny {
+        if sense[seed] == 0 || visited[seed] {
+            continue;
+        }
+        let s = sense[seed];
+        visited[seed] = true;
+        stack.push(seed);
+        let (mut cells, mut sum_omega, mut sum_omega_x) = (0usize, 0.0, DVec2::ZERO);
+        let mut peak = 0.0f64;
+        while let Some(k) = stack.pop() {
+            let (i, j) = (k % nx, k / nx);
+            let omega = gradients[k].map_or(0.0, |g| g.vorticity());
+            cells += 1;
+            sum_omega += omega;
+            sum_omega_x += omega * grid.node_position(i, j);
+            if omega.abs() > peak.abs() {
+                peak = omega;
+            }
+            let mut visit = |n: usize| {
+                if sense[n] == s && !visited[n] {
+                    visited[n] = true;
+                    stack.push(n);
+                }
+            };
+            if i > 0 {
+                visit(k - 1);
+            }
+            if i + 1 < nx {
+                visit(k + 1);
+            }
+            if j > 0 {
+                visit(k - nx);
+            }
+            if j + 1 < ny {
+                visit(k + nx);
+            }
+        }
+        if cells < params.min_cells {
+            continue;
+        }
+        let area = cells as f64 * cell_area;
+        eddies.push(Eddy {
+            // All ω of a region share one sign, so Σω ≠ 0 and the weights are positive.
+            centre: sum_omega_x / sum_omega,
+            rotation: if s > 0 {
+                Rotation::CounterClockwise
+            } else {
+                Rotation::Clockwise
+            },
+            circulation: sum_omega * cell_area,
+            area,
+            radius: (area / std::f64::consts::PI).sqrt(),
+            cells,
+            peak_vorticity: peak,
+        });
+    }
+    eddies.sort_by(|a, b| {
+        a.centre
+            .x
+            .total_cmp(&b.centre.x)
+            .then(a.centre.y.total_cmp(&b.centre.y))
+    });
+    eddies
+}
+
+/// The parameters of [`EddyTracker`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerParams {
+    /// The symmetry axis x = x_axis (m): the hopper centre, 0.77 m in the paper.
+    pub x_axis: f64,
+    /// The farthest an eddy may move between two successive frames and keep its id (m).
+    /// Default 0.05 m (5 d0): the paper's eddies drift at a few cm/s, so between frames a
+    /// few hundredths of a second apart they move well under this, while distinct eddies
+    /// of one sense are further apart than this.
+    pub max_match_distance: f64,
+    /// How far the mirror image (2·x_axis − x, y) of a left eddy may be from a right eddy
+    /// for the two to count as a symmetric pair (m). Default 0.1 m: the dumped flow is
+    /// symmetric up to particle noise, which shifts centres by a few cm at most.
+    pub pair_tolerance: f64,
+}
+
+impl Default for TrackerParams {
+    fn default() -> Self {
+        Self {
+            x_axis: 0.77,
+            max_match_distance: 0.05,
+            pair_tolerance: 0.1,
+        }
+    }
+}
+
+/// An eddy with its persistent id.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackedEddy {
+    pub id: u64,
+    pub eddy: Eddy,
+}
+
+/// The tracked eddies of one frame, sorted as [`detect_eddies`] gave them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackedFrame {
+    pub time: f64,
+    pub eddies: Vec<TrackedEddy>,
+}
+
+/// The named eddies of one frame (see [`EddyTracker::named`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedFrame<'a> {
+    pub time: f64,
+    /// (name, eddy), in the order A, A', B, B' of those present.
+    pub eddies: Vec<(&'static str, &'a Eddy)>,
+}
+
+/// The names of the paper, in order: the first pair, then the second.
+const NAMES: [&str; 4] = ["A", "A'", "B", "B'"];
+
+/// Tracks eddies across frames and names them as the paper does.
+///
+/// Matching: each eddy of a new frame takes the id of the nearest eddy of the same sense in
+/// the previous frame within `max_match_distance`; pairs are assigned one-to-one, closest
+/// first (a global greedy match, so two eddies never share an id and the result does not
+/// depend on the order eddies are listed in). An unmatched eddy gets a new id. Only the
+/// previous frame is looked at, so an eddy missing from one frame comes back as new.
+///
+/// Naming (names stick to ids, so they hold for every frame of that eddy, earlier ones
+/// too): the first frame with a symmetric pair — an eddy left of the axis and one of the
+/// opposite sense right of it whose mirror images are within `pair_tolerance` — names it
+/// A (left) and A' (right). If several pairs qualify, the strongest (largest smaller |Γ|)
+/// wins, as the primary eddies are the strongest structures. After that, the first
+/// symmetric pair of unnamed eddies that lies nearer the axis than A and A' in a frame
+/// where both still exist is named B (left) and B'. Nothing else is named.
+#[derive(Clone, Debug)]
+pub struct EddyTracker {
+    params: TrackerParams,
+    frames: Vec<TrackedFrame>,
+    next_id: u64,
+    /// id → name.
+    names: BTreeMap<u64, &'static str>,
+}
+
+impl EddyTracker {
+    pub fn new(params: TrackerParams) -> Self {
+        Self {
+            params,
+            frames: Vec::new(),
+            next_id: 0,
+            names: BTreeMap::new(),
+        }
+    }
+
+    pub fn params(&self) -> &TrackerParams {
+        &self.params
+    }
+
+    /// Adds the eddies of the next frame (times should increase) and returns it tracked.
+    pub fn push(&mut self, time: f64, eddies: Vec<Eddy>) -> &TrackedFrame {
+        let ids = self.match_to_previous(&eddies);
+        let tracked: Vec<TrackedEddy> = ids
+            .into_iter()
+            .zip(eddies)
+            .map(|(id, eddy)| TrackedEddy { id, eddy })
+            .collect();
+        self.name_pairs(&tracked);
+        self.frames.push(TrackedFrame {
+            time,
+            eddies: tracked,
+        });
+        self.frames.last().expect("just pushed")
+    }
+
+    /// Every frame pushed so far.
+    pub fn frames(&self) -> &[TrackedFrame] {
+        &self.frames
+    }
+
+    /// The name of an id, if it has one.
+    pub fn name_of(&self, id: u64) -> Option<&'static str> {
+        self.names.get(&id).copied()
+    }
+
+    /// The id that carries a name, if any eddy has been given it.
+    pub fn id_of(&self, name: &str) -> Option<u64> {
+        self.names
+            .iter()
+            .find(|(_, n)| **n == name)
+            .map(|(id, _)| *id)
+    }
+
+    /// Per frame, the named eddies present: (name, eddy) in the order A, A', B, B'.
+    pub fn named(&self) -> Vec<NamedFrame<'_>> {
+        self.frames
+            .iter()
+            .map(|f| {
+                let mut eddies: Vec<(&'static str, &Eddy)> = f
+                    .eddies
+                    .iter()
+                    .filter_map(|t| self.name_of(t.id).map(|n| (n, &t.eddy)))
+                    .collect();
+                eddies.sort_by_key(|(n, _)| NAMES.iter().position(|m| m == n));
+                NamedFrame {
+                    time: f.time,
+                    eddies,
+                }
+            })
+            .collect()
+    }
+
+    /// The id of each new eddy: its match in the previous frame, or a fresh one.
+    fn match_to_previous(&mut self, eddies: &[Eddy]) -> Vec<u64> {
+        let mut ids: Vec<Option<u64>> = vec![None; eddies.len()];
+        if let Some(prev) = self.frames.last() {
+            let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
+            for (c, e) in eddies.iter().enumerate() {
+                for (p, t) in prev.eddies.iter().enumerate() {
+                    let d = e.centre.distance(t.eddy.centre);
+                    if t.eddy.rotation == e.rotation && d <= self.params.max_match_distance {
+                        candidates.push((d, c, p));
+                    }
+                }
+            }
+            candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+            let mut prev_taken = vec![false; prev.eddies.len()];
+            for (_, c, p) in candidates {
+                if ids[c].is_none() && !prev_taken[p] {
+                    ids[c] = Some(prev.eddies[p].id);
+                    prev_taken[p] = true;
+                }
+            }
+        }
+        ids.into_iter()
+            .map(|id| {
+                id.unwrap_or_else(|| {
+                    self.next_id += 1;
+                    self.next_id - 1
+                })
+            })
+            .collect()
+    }
+
+    /// Names A/A' and then B/B' when their pairs appear in this frame.
+    fn name_pairs(&mut self, frame: &[TrackedEddy]) {
+        if self.id_of("A").is_none()
+            && let Some((l, r)) = self.best_pair(frame, |_| true, |_| true)
+        {
+            self.names.insert(l, "A");
+            self.names.insert(r, "A'");
+        }
+        if self.id_of("B").is_none() {
+            let position = |name: &str| {
+                let id = self.id_of(name)?;
+                frame.iter().find(|t| t.id == id).map(|t| t.eddy.centre)
+            };
+            // B/B' form while A/A' still exist, between them and the axis.
+            if let (Some(a_left), Some(a_right)) = (position("A"), position("A'"))
+                && let Some((l, r)) =
+                    self.best_pair(frame, |e| e.centre.x > a_left.x, |e| e.centre.x < a_right.x)
+            {
+                self.names.insert(l, "B");
+                self.names.insert(r, "B'");
+            }
+        }
+    }
+
+    /// The strongest symmetric pair of unnamed eddies (left id, right id), the left one
+    /// passing `left_ok` and the right one `right_ok`.
+    fn best_pair(
+        &self,
+        frame: &[TrackedEddy],
+        left_ok: impl Fn(&Eddy) -> bool,
+        right_ok: impl Fn(&Eddy) -> bool,
+    ) -> Option<(u64, u64)> {
+        let axis = self.params.x_axis;
+        let unnamed = |t: &&TrackedEddy| !self.names.contains_key(&t.id);
+        let mut best: Option<(f64, f64, u64, u64)> = None; // (strength, mismatch, l, r)
+        for l in frame
+            .iter()
+            .filter(unnamed)
+            .filter(|t| t.eddy.centre.x < axis && left_ok(&t.eddy))
+        {
+            let mirror = DVec2::new(2.0 * axis - l.eddy.centre.x, l.eddy.centre.y);
+            for r in frame
+                .iter()
+                .filter(unnamed)
+                .filter(|t| t.eddy.centre.x > axis && right_ok(&t.eddy))
+            {
+                let mismatch = mirror.distance(r.eddy.centre);
+                if r.eddy.rotation == l.eddy.rotation || mismatch > self.params.pair_tolerance {
+                    continue;
+                }
+                let strength = l.eddy.circulation.abs().min(r.eddy.circulation.abs());
+                let better = match best {
+                    None => true,
+                    Some((s, m, _, _)) => strength > s || (strength == s && mismatch < m),
+                };
+                if better {
+                    best = Some((strength, mismatch, l.id, r.id));
+                }
+            }
+        }
+        best.map(|(_, _, l, r)| (l, r))
+    }
+}
+
+/// Writes every tracked eddy of every frame to a CSV file (usually `eddies.csv`), one row
+/// per eddy and frame, with the header
+/// `time_s,id,name,x_m,y_m,rotation,circulation_m2_s,radius_m` (name empty when unnamed,
+/// rotation "ccw" or "cw").
+pub fn write_eddies_csv(path: impl AsRef<Path>, tracker: &EddyTracker) -> anyhow::Result<()> {
+    let path = path.as_ref();
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("cannot create eddy table {}", path.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    let write = |out: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
+        writeln!(
+            out,
+            "time_s,id,name,x_m,y_m,rotation,circulation_m2_s,radius_m"
+        )?;
+        for frame in tracker.frames() {
+            for t in &frame.eddies {
+                let e = &t.eddy;
+                writeln!(
+                    out,
+                    "{},{},{},{},{},{},{},{}",
+                    frame.time,
+                    t.id,
+                    tracker.name_of(t.id).unwrap_or(""),
+                    e.centre.x,
+                    e.centre.y,
+                    e.rotation.as_str(),
+                    e.circulation,
+                    e.radius
+                )?;
+            }
+        }
+        out.flush()
+    };
+    write(&mut out).with_context(|| format!("cannot write eddy table {}", path.display()))
+}

@@ -5,8 +5,9 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Neighbours of every particle in compressed-row form: the neighbours of particle `i` are
-/// `indices[offsets[i]..offsets[i + 1]]`, in ascending order, `i` itself excluded, and every
-/// `j` with `|r_j − r_i| ≤ re` included (pairs exactly at `re` too).
+/// `indices[offsets[i]..offsets[i + 1]]`, `i` itself excluded, and every `j` with
+/// `|r_j − r_i| ≤ re` included (pairs exactly at `re` too). The cell list gives them in cell
+/// order (the same order on any number of threads); the reference in ascending order.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct NeighborList {
     pub offsets: Vec<u32>,
@@ -25,6 +26,16 @@ impl NeighborList {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The same list with each particle's neighbours in ascending order.
+    pub fn sorted(&self) -> NeighborList {
+        let mut out = self.clone();
+        for i in 0..out.len() {
+            let (a, b) = (out.offsets[i] as usize, out.offsets[i + 1] as usize);
+            out.indices[a..b].sort_unstable();
+        }
+        out
     }
 
     /// Total number of (directed) pairs.
@@ -66,6 +77,8 @@ pub struct CellList {
     ny: usize,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    /// Positions in cell order, so that a cell's particles are read from contiguous memory.
+    sorted_pos: Vec<DVec2>,
     cell_of: Vec<u32>,
 }
 
@@ -104,6 +117,9 @@ impl CellList {
             self.sorted[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
+        self.sorted_pos.clear();
+        self.sorted_pos
+            .extend(self.sorted.iter().map(|&i| pos[i as usize]));
     }
 
     #[inline]
@@ -138,17 +154,16 @@ impl CellList {
                     for y in cy.saturating_sub(1)..=(cy + 1).min(this.ny - 1) {
                         for x in cx.saturating_sub(1)..=(cx + 1).min(this.nx - 1) {
                             let c = y * this.nx + x;
-                            let cell = &this.sorted
-                                [this.cell_start[c] as usize..this.cell_start[c + 1] as usize];
-                            for &j in cell {
-                                if j as usize != i && (pos[j as usize] - pi).length_squared() <= re2
-                                {
+                            let range =
+                                this.cell_start[c] as usize..this.cell_start[c + 1] as usize;
+                            let ids = &this.sorted[range.clone()];
+                            for (&j, &pj) in ids.iter().zip(&this.sorted_pos[range]) {
+                                if (pj - pi).length_squared() <= re2 && j as usize != i {
                                     found.push(j);
                                 }
                             }
                         }
                     }
-                    found[start..].sort_unstable();
                     counts.push((found.len() - start) as u32);
                 }
                 (counts, found)

@@ -3,8 +3,8 @@
 //! gradient with an incomplete Cholesky IC(0) preconditioner (ICCG, the MPS standard) or a
 //! Jacobi one.
 //!
-//! Every reduction here runs in a fixed order, so the result is bit-identical on any
-//! number of threads.
+//! Everything here is sequential and runs in a fixed order, so the result is bit-identical
+//! on any number of threads.
 
 use nalgebra_sparse::CsrMatrix;
 use serde::{Deserialize, Serialize};
@@ -51,7 +51,8 @@ pub enum PcgError {
 /// diagonal stored last in each row.
 struct IncompleteCholesky {
     offsets: Vec<usize>,
-    cols: Vec<usize>,
+    /// Column indices as u32: the triangular solves are bound by memory traffic.
+    cols: Vec<u32>,
     vals: Vec<f64>,
 }
 
@@ -60,7 +61,7 @@ impl IncompleteCholesky {
         let n = a.nrows();
         let (ao, ac, av) = (a.row_offsets(), a.col_indices(), a.values());
         let mut offsets = Vec::with_capacity(n + 1);
-        let mut cols: Vec<usize> = Vec::with_capacity(av.len() / 2 + n);
+        let mut cols: Vec<u32> = Vec::with_capacity(av.len() / 2 + n);
         let mut vals: Vec<f64> = Vec::with_capacity(av.len() / 2 + n);
         offsets.push(0);
         for i in 0..n {
@@ -90,7 +91,7 @@ impl IncompleteCholesky {
                         }
                     }
                 }
-                cols.push(k);
+                cols.push(k as u32);
                 vals.push(s / vals[ke]);
             }
             let sum_sq: f64 = vals[row_start..].iter().map(|v| v * v).sum();
@@ -104,7 +105,7 @@ impl IncompleteCholesky {
                 cols.truncate(row_start);
                 diag.abs().max(f64::MIN_POSITIVE).sqrt()
             };
-            cols.push(i);
+            cols.push(i as u32);
             vals.push(l_ii);
             offsets.push(cols.len());
         }
@@ -123,7 +124,7 @@ impl IncompleteCholesky {
             let (s, e) = (self.offsets[i], self.offsets[i + 1] - 1);
             let mut acc = r[i];
             for idx in s..e {
-                acc -= self.vals[idx] * z[self.cols[idx]];
+                acc -= self.vals[idx] * z[self.cols[idx] as usize];
             }
             z[i] = acc / self.vals[e];
         }
@@ -133,7 +134,7 @@ impl IncompleteCholesky {
             z[i] /= self.vals[e];
             let zi = z[i];
             for idx in s..e {
-                z[self.cols[idx]] -= self.vals[idx] * zi;
+                z[self.cols[idx] as usize] -= self.vals[idx] * zi;
             }
         }
     }
@@ -157,7 +158,8 @@ impl Precond {
     }
 }
 
-/// y = A x.
+/// y = A x. Sequential: at the PPE's few thousand rows a parallel split costs more in
+/// fork–join than it saves (measured).
 pub fn spmv(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (ao, ac, av) = (a.row_offsets(), a.col_indices(), a.values());
     for (i, yi) in y.iter_mut().enumerate() {
@@ -171,6 +173,18 @@ pub fn spmv(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// x += α p and r −= α q in one pass; returns the new rᵀr. Sequential: at a few thousand
+/// unknowns a parallel split costs more than it saves.
+fn update_and_norm(x: &mut [f64], r: &mut [f64], p: &[f64], q: &[f64], alpha: f64) -> f64 {
+    let mut rr = 0.0;
+    for i in 0..x.len() {
+        x[i] += alpha * p[i];
+        r[i] -= alpha * q[i];
+        rr += r[i] * r[i];
+    }
+    rr
 }
 
 /// Solves A x = b for a symmetric positive definite A, starting from the `x` it is given
@@ -227,11 +241,7 @@ pub fn solve_pcg(
             return Err(PcgError::Breakdown(pq));
         }
         let alpha = rz / pq;
-        for i in 0..n {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * q[i];
-        }
-        r_norm = dot(&r, &r).sqrt();
+        r_norm = update_and_norm(x, &mut r, &p, &q, alpha).sqrt();
         if r_norm <= target {
             return Ok(PcgReport {
                 iterations: it,
@@ -242,8 +252,8 @@ pub fn solve_pcg(
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        for i in 0..n {
-            p[i] = z[i] + beta * p[i];
+        for (pi, zi) in p.iter_mut().zip(&z) {
+            *pi = zi + beta * *pi;
         }
     }
     Err(PcgError::NotConverged {

@@ -142,14 +142,16 @@ impl Simulation {
                     let end = self.run(&mut out, &stop);
                     (self, end)
                 };
-                match threads {
-                    Some(n) => rayon::ThreadPoolBuilder::new()
-                        .num_threads(n)
-                        .build()
-                        .expect("build the solver's thread pool")
-                        .install(go),
-                    None => go(),
+                // The loop itself runs on a worker of the pool, so that its parallel loops
+                // fork and join cheaply instead of waking the pool from outside each time.
+                let mut pool =
+                    rayon::ThreadPoolBuilder::new().thread_name(|i| format!("solver-{i}"));
+                if let Some(n) = threads {
+                    pool = pool.num_threads(n);
                 }
+                pool.build()
+                    .expect("build the solver's thread pool")
+                    .install(go)
             })
             .expect("spawn the solver thread")
     }

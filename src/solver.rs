@@ -519,7 +519,6 @@ impl Solver {
                             PpeDensity::PairMean => 1.0,
                         };
                         let mut diag = scale * p.stabilization.compressibility / (dt * dt);
-                        let mut diag_pos = None;
                         for &j in nb.of(i) {
                             let j = j as usize;
                             if !in_pressure(j) {
@@ -542,24 +541,22 @@ impl Solver {
                             diag += a;
                             let row_j = work.unknown[j];
                             if row_j != NONE {
-                                if diag_pos.is_none() && (row_j as usize) > row_i {
-                                    diag_pos = Some(cols.len());
-                                    cols.push(row_i);
-                                    vals.push(0.0);
-                                }
                                 cols.push(row_j as usize);
                                 vals.push(-a);
                             }
                         }
-                        let d = match diag_pos {
-                            Some(d) => d,
-                            None => {
-                                cols.push(row_i);
-                                vals.push(0.0);
-                                cols.len() - 1
+                        cols.push(row_i);
+                        vals.push(diag);
+                        // Columns in ascending order, as compressed rows require; the
+                        // neighbour lists come in cell order. Rows are short: insertion sort.
+                        for a in start + 1..cols.len() {
+                            let mut b = a;
+                            while b > start && cols[b - 1] > cols[b] {
+                                cols.swap(b - 1, b);
+                                vals.swap(b - 1, b);
+                                b -= 1;
                             }
-                        };
-                        vals[d] = diag;
+                        }
                         counts.push(cols.len() - start);
                         let n_star = parts.number_density[i];
                         rhs.push(

@@ -17,7 +17,7 @@ impl Lcg {
 fn cell_list(pos: &[DVec2], re: f64) -> NeighborList {
     let mut out = NeighborList::default();
     CellList::default().search(pos, re, &mut out);
-    out
+    out.sorted()
 }
 
 #[test]
@@ -63,6 +63,6 @@ fn repeated_searches_reuse_buffers_correctly() {
             .map(|_| DVec2::new(rng.uniform(), rng.uniform()))
             .collect();
         cl.search(&pos, 0.07, &mut out);
-        assert_eq!(out, reference_search(&pos, 0.07));
+        assert_eq!(out.sorted(), reference_search(&pos, 0.07));
     }
 }
