@@ -18,6 +18,7 @@ pub mod mixture;
 pub mod operators;
 pub mod output;
 pub mod pipeline;
+pub mod render;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
