@@ -545,6 +545,18 @@ pub struct TrackerParams {
     /// for the two to count as a symmetric pair (m). Default 0.1 m: the dumped flow is
     /// symmetric up to particle noise, which shifts centres by a few cm at most.
     pub pair_tolerance: f64,
+    /// A pair is named only if both of its eddies turn at least this fraction of a
+    /// reference circulation: for A/A' the strongest eddy of the frame, for B/B' the weaker
+    /// of A and A'. Default 0.25: the pairs the paper names carry the dump's circulation,
+    /// while particle noise leaves many small, weak vortices.
+    pub min_strength_fraction: f64,
+    /// A pair is named only once both eddies have been tracked for this many frames.
+    /// Default 5 (0.05 s at the default output interval): vortices shed for an instant at
+    /// the hopper walls are not the paper's eddies; a named pair is one that lasts.
+    pub min_frames: usize,
+    /// An eddy missed in up to this many frames keeps its id when it is found again.
+    /// Default 3: detection near the threshold flickers for a frame or two.
+    pub max_gap_frames: usize,
 }
 
 impl Default for TrackerParams {
@@ -553,6 +565,9 @@ impl Default for TrackerParams {
             x_axis: 0.77,
             max_match_distance: 0.05,
             pair_tolerance: 0.1,
+            min_strength_fraction: 0.25,
+            min_frames: 5,
+            max_gap_frames: 3,
         }
     }
 }
@@ -604,6 +619,10 @@ pub struct EddyTracker {
     next_id: u64,
     /// id → name.
     names: BTreeMap<u64, &'static str>,
+    /// id → number of frames it has been seen in.
+    age: BTreeMap<u64, usize>,
+    /// id → (index of the last frame it was seen in, the eddy then).
+    last_seen: BTreeMap<u64, (usize, Eddy)>,
 }
 
 impl EddyTracker {
@@ -613,6 +632,8 @@ impl EddyTracker {
             frames: Vec::new(),
             next_id: 0,
             names: BTreeMap::new(),
+            age: BTreeMap::new(),
+            last_seen: BTreeMap::new(),
         }
     }
 
@@ -628,6 +649,11 @@ impl EddyTracker {
             .zip(eddies)
             .map(|(id, eddy)| TrackedEddy { id, eddy })
             .collect();
+        let index = self.frames.len();
+        for t in &tracked {
+            *self.age.entry(t.id).or_insert(0) += 1;
+            self.last_seen.insert(t.id, (index, t.eddy));
+        }
         self.name_pairs(&tracked);
         self.frames.push(TrackedFrame {
             time,
@@ -676,23 +702,30 @@ impl EddyTracker {
     /// The id of each new eddy: its match in the previous frame, or a fresh one.
     fn match_to_previous(&mut self, eddies: &[Eddy]) -> Vec<u64> {
         let mut ids: Vec<Option<u64>> = vec![None; eddies.len()];
-        if let Some(prev) = self.frames.last() {
-            let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
-            for (c, e) in eddies.iter().enumerate() {
-                for (p, t) in prev.eddies.iter().enumerate() {
-                    let d = e.centre.distance(t.eddy.centre);
-                    if t.eddy.rotation == e.rotation && d <= self.params.max_match_distance {
-                        candidates.push((d, c, p));
-                    }
+        // Candidates: every id seen in the last `max_gap_frames` frames, at its last
+        // position, so that an eddy missed for a frame or two keeps its id. An eddy may
+        // move up to the larger of the matching distance and its own radius: a growing
+        // eddy's centroid jumps when fragments join it.
+        let now = self.frames.len();
+        let mut candidates: Vec<(f64, usize, u64)> = Vec::new();
+        for (c, e) in eddies.iter().enumerate() {
+            for (&id, (seen, last)) in &self.last_seen {
+                if seen + self.params.max_gap_frames + 1 < now {
+                    continue;
+                }
+                let d = e.centre.distance(last.centre);
+                let reach = self.params.max_match_distance.max(last.radius);
+                if last.rotation == e.rotation && d <= reach {
+                    candidates.push((d, c, id));
                 }
             }
-            candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-            let mut prev_taken = vec![false; prev.eddies.len()];
-            for (_, c, p) in candidates {
-                if ids[c].is_none() && !prev_taken[p] {
-                    ids[c] = Some(prev.eddies[p].id);
-                    prev_taken[p] = true;
-                }
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut taken = std::collections::BTreeSet::new();
+        for (_, c, id) in candidates {
+            if ids[c].is_none() && !taken.contains(&id) {
+                ids[c] = Some(id);
+                taken.insert(id);
             }
         }
         ids.into_iter()
@@ -707,21 +740,30 @@ impl EddyTracker {
 
     /// Names A/A' and then B/B' when their pairs appear in this frame.
     fn name_pairs(&mut self, frame: &[TrackedEddy]) {
+        let strongest = frame
+            .iter()
+            .map(|t| t.eddy.circulation.abs())
+            .fold(0.0, f64::max);
+        let f = self.params.min_strength_fraction;
         if self.id_of("A").is_none()
-            && let Some((l, r)) = self.best_pair(frame, |_| true, |_| true)
+            && let Some((l, r)) = self.best_pair(frame, |_| true, |_| true, f * strongest)
         {
             self.names.insert(l, "A");
             self.names.insert(r, "A'");
         }
         if self.id_of("B").is_none() {
-            let position = |name: &str| {
+            let find = |name: &str| {
                 let id = self.id_of(name)?;
-                frame.iter().find(|t| t.id == id).map(|t| t.eddy.centre)
+                frame.iter().find(|t| t.id == id).map(|t| &t.eddy)
             };
             // B/B' form while A/A' still exist, between them and the axis.
-            if let (Some(a_left), Some(a_right)) = (position("A"), position("A'"))
-                && let Some((l, r)) =
-                    self.best_pair(frame, |e| e.centre.x > a_left.x, |e| e.centre.x < a_right.x)
+            if let (Some(a_left), Some(a_right)) = (find("A"), find("A'"))
+                && let Some((l, r)) = self.best_pair(
+                    frame,
+                    |e| e.centre.x > a_left.centre.x,
+                    |e| e.centre.x < a_right.centre.x,
+                    f * a_left.circulation.abs().min(a_right.circulation.abs()),
+                )
             {
                 self.names.insert(l, "B");
                 self.names.insert(r, "B'");
@@ -730,15 +772,19 @@ impl EddyTracker {
     }
 
     /// The strongest symmetric pair of unnamed eddies (left id, right id), the left one
-    /// passing `left_ok` and the right one `right_ok`.
+    /// passing `left_ok` and the right one `right_ok`, both turning at least `min_strength`.
     fn best_pair(
         &self,
         frame: &[TrackedEddy],
         left_ok: impl Fn(&Eddy) -> bool,
         right_ok: impl Fn(&Eddy) -> bool,
+        min_strength: f64,
     ) -> Option<(u64, u64)> {
         let axis = self.params.x_axis;
-        let unnamed = |t: &&TrackedEddy| !self.names.contains_key(&t.id);
+        let unnamed = |t: &&TrackedEddy| {
+            !self.names.contains_key(&t.id)
+                && self.age.get(&t.id).copied().unwrap_or(0) >= self.params.min_frames
+        };
         let mut best: Option<(f64, f64, u64, u64)> = None; // (strength, mismatch, l, r)
         for l in frame
             .iter()
@@ -756,6 +802,9 @@ impl EddyTracker {
                     continue;
                 }
                 let strength = l.eddy.circulation.abs().min(r.eddy.circulation.abs());
+                if strength < min_strength {
+                    continue;
+                }
                 let better = match best {
                     None => true,
                     Some((s, m, _, _)) => strength > s || (strength == s && mismatch < m),

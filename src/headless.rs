@@ -102,6 +102,18 @@ impl Consumer for Progress {
 /// Loads the scenario, checks the output folder, runs, and writes `steps.csv`,
 /// `probes.csv`, `summary.json` and the final (or last good) state into `out`.
 pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
+    run_with(opts, |_, _| Ok(Vec::new()))
+}
+
+/// A consumer that a caller adds to a run, with its name for error messages.
+pub type ExtraConsumer = (&'static str, Box<dyn Consumer>);
+
+/// As [`run`], with more consumers on the stream: `extra` gets the scenario and the setup
+/// once the output folder is known to be writable.
+pub fn run_with(
+    opts: &RunOptions,
+    extra: impl FnOnce(&Scenario, &crate::scenario::Setup) -> anyhow::Result<Vec<ExtraConsumer>>,
+) -> anyhow::Result<RunReport> {
     let (scenario, file) = Scenario::load(&opts.scenario)?;
     let mut setup = scenario.setup();
     if let Some(t) = opts.until {
@@ -154,6 +166,9 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
             "particles/",
             stream.attach("particles", Box::new(writer), every),
         ));
+    }
+    for (name, consumer) in extra(&scenario, &setup)? {
+        consumers.push((name, stream.attach(name, consumer, every)));
     }
     if opts.progress {
         consumers.push((

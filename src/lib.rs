@@ -10,6 +10,7 @@
 //!   consumers receive its frames; [`output`], [`headless`]: the headless run.
 
 pub mod analysis;
+pub mod figures;
 pub mod geometry;
 pub mod headless;
 pub mod kernel;
@@ -18,6 +19,7 @@ pub mod mixture;
 pub mod operators;
 pub mod output;
 pub mod pipeline;
+pub mod plot;
 pub mod render;
 pub mod scenario;
 pub mod simulation;

@@ -39,6 +39,27 @@ enum Command {
         #[arg(long)]
         particles: bool,
     },
+    /// Run a scenario and draw the paper's figures: fig1.png, fig2.png (snapshots with the
+    /// eddies), fig4.png and fig4.csv (probe concentrations), eddies.csv.
+    Figures {
+        /// Scenario file (TOML) or built-in name; default: the paper's case.
+        scenario: Option<String>,
+        /// Output folder.
+        #[arg(long, default_value = "captures")]
+        out: PathBuf,
+        /// End time in seconds of simulated time (default: the scenario's time.end).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Also write a PNG frame every 1/FPS seconds of simulated time into OUT/frames/.
+        #[arg(long, value_name = "FPS")]
+        frames: Option<f64>,
+        /// Solver threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Check a scenario file and print its particle counts.
     Check { scenario: Option<String> },
     /// List the built-in scenarios.
@@ -84,6 +105,55 @@ fn real_main() -> anyhow::Result<()> {
                 end.time,
                 end.wall_seconds,
                 end.timings.ms_per_step,
+                out.display()
+            );
+            headless::outcome_result(end, &out)
+        }
+        Command::Figures {
+            scenario,
+            out,
+            until,
+            frames,
+            threads,
+            quiet,
+        } => {
+            if let Some(fps) = frames {
+                anyhow::ensure!(
+                    fps.is_finite() && fps > 0.0,
+                    "--frames {fps}: must be a positive number of frames per second"
+                );
+            }
+            let opts = RunOptions {
+                scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
+                until,
+                out: out.clone(),
+                threads,
+                progress: !quiet,
+                particle_frames: false,
+            };
+            let report = headless::run_with(&opts, |sc, setup| {
+                let spec = sediment_mps::figures::FigureSpec {
+                    out: out.clone(),
+                    fig1_times: vec![0.2, 0.3, 0.4, 0.5],
+                    fig2_times: vec![0.6, 0.7, 0.8],
+                    frames_fps: frames,
+                    tank_width: sc.tank.width,
+                    tank_height: sc.tank.height,
+                    d0: sc.physics.d0,
+                    axis: 0.5 * sc.tank.width,
+                    frame_interval: setup.output_interval,
+                };
+                Ok(vec![(
+                    "figures",
+                    Box::new(sediment_mps::figures::FigureCollector::new(spec)?) as _,
+                )])
+            })?;
+            let end = &report.end;
+            eprintln!(
+                "{} steps to t = {:.4} s in {:.2} s wall time; figures and data in {}",
+                end.steps,
+                end.time,
+                end.wall_seconds,
                 out.display()
             );
             headless::outcome_result(end, &out)

@@ -274,7 +274,11 @@ fn eddy(x: f64, y: f64, rotation: Rotation, strength: f64) -> Eddy {
 #[test]
 fn tracker_keeps_ids_and_names_a_then_b_pairs() {
     use Rotation::{Clockwise as Cw, CounterClockwise as Ccw};
-    let mut tracker = EddyTracker::new(TrackerParams::default());
+    // Naming order and id matching; persistence is tested on its own below.
+    let mut tracker = EddyTracker::new(TrackerParams {
+        min_frames: 1,
+        ..TrackerParams::default()
+    });
     let frames: Vec<(f64, Vec<Eddy>)> = vec![
         (0.1, vec![eddy(0.56, 0.10, Cw, 0.02)]),
         (
@@ -382,7 +386,11 @@ fn tracker_keeps_ids_and_names_a_then_b_pairs() {
 #[test]
 fn tracker_starts_new_ids_for_jumps_and_sense_changes() {
     use Rotation::{Clockwise as Cw, CounterClockwise as Ccw};
-    let mut tracker = EddyTracker::new(TrackerParams::default());
+    // Naming order and id matching; persistence is tested on its own below.
+    let mut tracker = EddyTracker::new(TrackerParams {
+        min_frames: 1,
+        ..TrackerParams::default()
+    });
     tracker.push(
         0.0,
         vec![eddy(0.60, 0.1, Cw, 0.02), eddy(0.94, 0.1, Ccw, 0.02)],
@@ -406,4 +414,44 @@ fn tracker_starts_new_ids_for_jumps_and_sense_changes() {
         vec![eddy(0.70, 0.1, Ccw, 0.02), eddy(0.84, 0.1, Cw, 0.02)],
     );
     assert_eq!(tracker.id_of("B"), None);
+}
+
+/// A pair that lasts fewer than `min_frames` frames, or that is weak next to the strongest
+/// eddy of its frame, is not named; a strong pair that lasts is named A/A'.
+#[test]
+fn tracker_names_only_lasting_strong_pairs() {
+    use Rotation::{Clockwise as Cw, CounterClockwise as Ccw};
+    let params = TrackerParams::default();
+    assert_eq!((params.min_frames, params.min_strength_fraction), (5, 0.25));
+    let mut tracker = EddyTracker::new(params);
+    // A brief strong pair (2 frames) at the hopper walls, then gone.
+    for k in 0..2 {
+        let t = 0.01 * k as f64;
+        tracker.push(
+            t,
+            vec![eddy(0.55, 0.16, Cw, 0.2), eddy(0.99, 0.16, Ccw, 0.2)],
+        );
+    }
+    // A lasting strong pair further out, with a weak symmetric noise pair beside it.
+    for k in 2..10 {
+        let t = 0.01 * k as f64;
+        tracker.push(
+            t,
+            vec![
+                eddy(0.47, 0.12, Cw, 0.2),
+                eddy(0.70, 0.05, Ccw, 0.03),
+                eddy(0.84, 0.05, Cw, 0.03),
+                eddy(1.07, 0.12, Ccw, 0.2),
+            ],
+        );
+    }
+    let last = tracker.named().pop().unwrap();
+    let names: Vec<(&str, f64)> = last.eddies.iter().map(|(n, e)| (*n, e.centre.x)).collect();
+    assert_eq!(
+        names,
+        vec![("A", 0.47), ("A'", 1.07)],
+        "the weak inner pair stays unnamed"
+    );
+    // The brief pair at 0.55/0.99 was never named.
+    assert!(tracker.named()[0].eddies.is_empty());
 }
