@@ -586,9 +586,12 @@ impl FigureCollector {
         ] {
             let mut panels = Vec::new();
             for &t in times {
+                // The frame nearest t, if one lies within half a frame interval of it.
+                let near = |f: &&Frame| (f.time - t).abs() <= 0.5 * self.spec.frame_interval + 1e-9;
                 let Some(frame) = self
                     .kept
                     .iter()
+                    .filter(near)
                     .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
                 else {
                     continue;

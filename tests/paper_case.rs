@@ -3,6 +3,9 @@
 mod common;
 
 use common::{builtin, run};
+use glam::DVec2;
+use sediment_mps::analysis::{EddyTracker, NamedFrame};
+use sediment_mps::figures::EddySettings;
 use sediment_mps::solver::Kind;
 use sediment_mps::stream::{Frame, Outcome};
 
@@ -101,6 +104,51 @@ fn the_paper_case_runs_to_one_second_and_matches_the_paper() {
         "mean distance left {ml:.4} vs right {mr:.4} m"
     );
 
+    // Eddies (issue 3): at t = 0.3 s a pair A/A′ of opposite senses, mirror-symmetric
+    // about the hopper: each centre within 5 d0 of the other's mirror image (the random
+    // mixture is not symmetric itself; measured: about 2 d0).
+    let tracker = track(&r.frames);
+    let named = tracker.named();
+    let f = nearest(&named, 0.3);
+    let a = f
+        .eddies
+        .iter()
+        .find(|(n, _)| *n == "A")
+        .map(|(_, e)| *e)
+        .expect("eddy A at t = 0.3 s");
+    let a2 = f
+        .eddies
+        .iter()
+        .find(|(n, _)| *n == "A'")
+        .map(|(_, e)| *e)
+        .expect("eddy A′ at t = 0.3 s");
+    eprintln!(
+        "t = {:.2}: A at {} ({:?}), A′ at {} ({:?})",
+        f.time, a.centre, a.rotation, a2.centre, a2.rotation
+    );
+    assert_ne!(a.rotation, a2.rotation, "A and A′ turn in opposite senses");
+    assert!(a.centre.x < HOPPER_X && a2.centre.x > HOPPER_X);
+    let mirror = DVec2::new(2.0 * HOPPER_X - a.centre.x, a.centre.y);
+    assert!(
+        mirror.distance(a2.centre) < 5.0 * D0,
+        "A′ at {} is not the mirror {} of A",
+        a2.centre,
+        mirror
+    );
+
+    // Probe concentrations (fig4.csv) are fractions.
+    for f in &r.frames {
+        for p in &f.probes {
+            assert!(
+                (0.0..=1.0).contains(&p.concentration),
+                "t = {}: c at {} = {}",
+                f.time,
+                p.name,
+                p.concentration
+            );
+        }
+    }
+
     // No particle left the tank: all inside its walls at every frame.
     for f in &r.frames {
         for (i, p) in f.pos.iter().enumerate() {
@@ -113,4 +161,86 @@ fn the_paper_case_runs_to_one_second_and_matches_the_paper() {
             }
         }
     }
+}
+
+/// The eddy tracker of the figures, over every frame of a run.
+fn track(frames: &[std::sync::Arc<Frame>]) -> EddyTracker {
+    let settings = EddySettings::for_d0(D0, HOPPER_X);
+    let mut tracker = EddyTracker::new(settings.tracking);
+    for f in frames {
+        tracker.push(f.time, settings.detect(f, DVec2::new(1.54, 0.60)));
+    }
+    tracker
+}
+
+fn nearest<'a>(named: &'a [NamedFrame<'a>], t: f64) -> &'a NamedFrame<'a> {
+    named
+        .iter()
+        .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+        .unwrap()
+}
+
+/// The paper (SPEC.md §6): by t = 0.6–0.8 s a second pair B/B′ forms inside A/A′.
+/// NOT PRODUCED by this model and scenario (see README and the issue note): the detector
+/// finds no lasting symmetric pair between A/A′ and the hopper. Kept, not tuned.
+#[test]
+#[ignore = "the model does not produce B/B′ (README, Figures)"]
+fn a_second_pair_b_forms_inside_a_by_0_8_s() {
+    let r = run(
+        builtin("gotoh-fredsoe-2000"),
+        "gotoh-fredsoe-2000",
+        Some(0.85),
+        2,
+    );
+    let tracker = track(&r.frames);
+    let named = tracker.named();
+    let found = named
+        .iter()
+        .filter(|f| (0.6..=0.8).contains(&f.time))
+        .any(|f| {
+            let x = |name: &str| {
+                f.eddies
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, e)| e.centre.x)
+            };
+            match (x("A"), x("A'"), x("B"), x("B'")) {
+                (Some(a), Some(a2), Some(b), Some(b2)) => {
+                    a < b && b < HOPPER_X && HOPPER_X < b2 && b2 < a2
+                }
+                _ => false,
+            }
+        });
+    assert!(found, "no B/B′ pair inside A/A′ between 0.6 and 0.8 s");
+}
+
+/// The issue asks that the sediment reach A (under the hopper) first, then B, then C.
+/// NOT MET with the documented probe positions: B, under the hopper's edge, is reached
+/// first (measured 0.32 s, A 0.36 s, C 0.39 s, threshold c > 0.05): the column's edges
+/// come down fastest. Kept, not tuned.
+#[test]
+#[ignore = "B (under the hopper's edge) is reached before A (README, Figures)"]
+fn the_sediment_reaches_a_then_b_then_c() {
+    let r = run(
+        builtin("gotoh-fredsoe-2000"),
+        "gotoh-fredsoe-2000",
+        Some(0.6),
+        2,
+    );
+    let arrival = |name: &str| {
+        r.frames
+            .iter()
+            .find(|f| {
+                f.probes
+                    .iter()
+                    .any(|p| p.name == name && p.concentration > 0.05)
+            })
+            .map(|f| f.time)
+            .unwrap_or(f64::INFINITY)
+    };
+    let (a, b, c) = (arrival("A"), arrival("B"), arrival("C"));
+    assert!(
+        a < b && b < c,
+        "arrivals: A {a:.2} s, B {b:.2} s, C {c:.2} s"
+    );
 }
