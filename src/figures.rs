@@ -519,20 +519,24 @@ pub struct FigureCollector {
     kept: Vec<Frame>,
     series: Vec<Series>,
     pub max_speed: f64,
-    video: Option<(Gpu, Renderer, f64, usize)>,
+    /// Made before the run, so that a machine with no adapter fails at once.
+    gpu: Gpu,
+    renderer: Renderer,
+    /// Video: seconds between frames, frames written.
+    video: Option<(f64, usize)>,
 }
 
 impl FigureCollector {
     pub fn new(spec: FigureSpec) -> anyhow::Result<Self> {
         let eddies = EddySettings::for_d0(spec.d0, spec.axis);
+        let gpu = Gpu::headless()?;
+        let renderer = Renderer::new(&gpu, crate::render::OFFSCREEN_FORMAT);
         let video = match spec.frames_fps {
             Some(fps) => {
                 std::fs::create_dir_all(spec.out.join("frames")).with_context(|| {
                     format!("cannot create {}", spec.out.join("frames").display())
                 })?;
-                let gpu = Gpu::headless()?;
-                let renderer = Renderer::new(&gpu, crate::render::OFFSCREEN_FORMAT);
-                Some((gpu, renderer, 1.0 / fps, 0))
+                Some((1.0 / fps, 0))
             }
             None => None,
         };
@@ -543,6 +547,8 @@ impl FigureCollector {
             kept: Vec::new(),
             series: Vec::new(),
             max_speed: 0.0,
+            gpu,
+            renderer,
             video,
         })
     }
@@ -564,8 +570,7 @@ impl FigureCollector {
     pub fn write_figures(&self) -> anyhow::Result<Vec<PathBuf>> {
         let out = &self.spec.out;
         let mut written = Vec::new();
-        let gpu = Gpu::headless()?;
-        let renderer = Renderer::new(&gpu, crate::render::OFFSCREEN_FORMAT);
+        let (gpu, renderer) = (&self.gpu, &self.renderer);
         let named = self.tracker.named();
         let opts = DrawOptions {
             reference_speed: self.max_speed,
@@ -609,7 +614,7 @@ impl FigureCollector {
             let scene = snapshot_figure(&panels, self.spec.tank_width, title, &opts);
             let path = out.join(file);
             renderer
-                .render_to_image(&gpu, &scene)?
+                .render_to_image(gpu, &scene)?
                 .save(&path)
                 .with_context(|| format!("cannot write {}", path.display()))?;
             written.push(path);
@@ -662,7 +667,7 @@ impl Consumer for FigureCollector {
         if self.wanted(f.time, self.spec.frame_interval) {
             self.kept.push(f.clone());
         }
-        if let Some((gpu, renderer, every, count)) = &mut self.video
+        if let Some((every, count)) = &mut self.video
             && f.time >= *count as f64 * *every - 1e-9
         {
             let named = self.tracker.named();
@@ -678,8 +683,8 @@ impl Consumer for FigureCollector {
                 .out
                 .join("frames")
                 .join(format!("frame_{:05}.png", *count));
-            renderer
-                .render_to_image(gpu, &scene)?
+            self.renderer
+                .render_to_image(&self.gpu, &scene)?
                 .save(&path)
                 .with_context(|| format!("cannot write {}", path.display()))?;
             *count += 1;

@@ -55,3 +55,39 @@ fn figures_writes_the_figures_the_series_and_frames() {
         .count();
     assert!(drawn > 10_000, "only {drawn} drawn pixels");
 }
+
+/// With no adapter at all (here: only Metal allowed, on Linux) `figures` stops before the
+/// run with an error that says what to install.
+#[test]
+#[cfg(target_os = "linux")]
+fn no_adapter_is_a_clear_error_before_the_run() {
+    let out = std::env::temp_dir().join(format!("sediment-mps-noadapter-{}", std::process::id()));
+    let result = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+        .args([
+            "figures",
+            "hydrostatic",
+            "--until",
+            "0.05",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&result.stderr);
+    assert!(!result.status.success());
+    assert!(
+        err.contains("no graphics adapter") && err.contains("mesa-vulkan-drivers"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        !out.join("steps.csv").exists()
+            || std::fs::read_to_string(out.join("steps.csv"))
+                .unwrap()
+                .lines()
+                .count()
+                <= 1
+    );
+}
