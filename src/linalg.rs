@@ -15,6 +15,11 @@ pub enum Preconditioner {
     /// Incomplete Cholesky with the sparsity of the matrix itself.
     #[default]
     IncompleteCholesky,
+    /// Modified incomplete Cholesky MIC(0) (Gustafsson 1978): the fill that IC(0) drops is
+    /// added to the diagonal (times 0.97), keeping A's row sums. Fewer iterations on a
+    /// regular Poisson grid (tests: 18 vs 25), but more on the paper's PPE (measured: 58 vs
+    /// 38 per step), so IC(0) stays the default.
+    ModifiedIncompleteCholesky,
     /// The diagonal.
     Jacobi,
 }
@@ -140,8 +145,92 @@ impl IncompleteCholesky {
     }
 }
 
+/// MIC(0) in its row-wise (IKJ) form: L unit lower and U upper, stored in one compressed
+/// row copy of A; for a symmetric A, M = L U is symmetric.
+struct ModifiedIncompleteCholesky {
+    offsets: Vec<usize>,
+    cols: Vec<u32>,
+    vals: Vec<f64>,
+    diag: Vec<usize>,
+}
+
+impl ModifiedIncompleteCholesky {
+    /// Fraction of the dropped fill moved to the diagonal (Bridson's 0.97: 1 can make
+    /// pivots vanish).
+    const TAU: f64 = 0.97;
+    /// A pivot smaller than this fraction of a_ii falls back to a_ii.
+    const SAFETY: f64 = 0.25;
+
+    fn factor(a: &CsrMatrix<f64>) -> Self {
+        let n = a.nrows();
+        let offsets = a.row_offsets().to_vec();
+        let cols: Vec<u32> = a.col_indices().iter().map(|&c| c as u32).collect();
+        let mut vals = a.values().to_vec();
+        let diag: Vec<usize> = (0..n)
+            .map(|i| {
+                (offsets[i]..offsets[i + 1])
+                    .find(|&p| cols[p] as usize == i)
+                    .expect("PPE rows have a diagonal")
+            })
+            .collect();
+        // Position of column j in the current row, or usize::MAX.
+        let mut at = vec![usize::MAX; n];
+        for i in 0..n {
+            let (s, e) = (offsets[i], offsets[i + 1]);
+            for p in s..e {
+                at[cols[p] as usize] = p;
+            }
+            let a_ii = vals[diag[i]];
+            for p in s..diag[i] {
+                let k = cols[p] as usize;
+                let l_ik = vals[p] / vals[diag[k]];
+                vals[p] = l_ik;
+                for q in diag[k] + 1..offsets[k + 1] {
+                    let j = cols[q] as usize;
+                    let update = l_ik * vals[q];
+                    match at[j] {
+                        usize::MAX => vals[diag[i]] -= Self::TAU * update,
+                        pos => vals[pos] -= update,
+                    }
+                }
+            }
+            if vals[diag[i]] < Self::SAFETY * a_ii {
+                vals[diag[i]] = a_ii;
+            }
+            for p in s..e {
+                at[cols[p] as usize] = usize::MAX;
+            }
+        }
+        Self {
+            offsets,
+            cols,
+            vals,
+            diag,
+        }
+    }
+
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let n = r.len();
+        for i in 0..n {
+            let mut acc = r[i];
+            for p in self.offsets[i]..self.diag[i] {
+                acc -= self.vals[p] * z[self.cols[p] as usize];
+            }
+            z[i] = acc;
+        }
+        for i in (0..n).rev() {
+            let mut acc = z[i];
+            for p in self.diag[i] + 1..self.offsets[i + 1] {
+                acc -= self.vals[p] * z[self.cols[p] as usize];
+            }
+            z[i] = acc / self.vals[self.diag[i]];
+        }
+    }
+}
+
 enum Precond {
     Ic(IncompleteCholesky),
+    Mic(ModifiedIncompleteCholesky),
     Jacobi(Vec<f64>),
 }
 
@@ -149,6 +238,7 @@ impl Precond {
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         match self {
             Precond::Ic(ic) => ic.apply(r, z),
+            Precond::Mic(mic) => mic.apply(r, z),
             Precond::Jacobi(inv) => {
                 for ((z, r), d) in z.iter_mut().zip(r).zip(inv) {
                     *z = r * d;
@@ -208,6 +298,9 @@ pub fn solve_pcg(
     }
     let precond = match settings.preconditioner {
         Preconditioner::IncompleteCholesky => Precond::Ic(IncompleteCholesky::factor(a)),
+        Preconditioner::ModifiedIncompleteCholesky => {
+            Precond::Mic(ModifiedIncompleteCholesky::factor(a))
+        }
         Preconditioner::Jacobi => Precond::Jacobi(a.diagonal_as_csr().triplet_iter().fold(
             vec![1.0; n],
             |mut d, (i, _, v)| {

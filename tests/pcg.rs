@@ -38,7 +38,11 @@ fn pcg_matches_a_dense_cholesky_solve() {
         .cholesky()
         .unwrap()
         .solve(&DVector::from_vec(b.clone()));
-    for pre in [Preconditioner::IncompleteCholesky, Preconditioner::Jacobi] {
+    for pre in [
+        Preconditioner::IncompleteCholesky,
+        Preconditioner::ModifiedIncompleteCholesky,
+        Preconditioner::Jacobi,
+    ] {
         let mut x = vec![0.0; n];
         let s = PcgSettings {
             tolerance: 1e-12,
@@ -54,7 +58,7 @@ fn pcg_matches_a_dense_cholesky_solve() {
 }
 
 #[test]
-fn incomplete_cholesky_needs_fewer_iterations_than_jacobi() {
+fn modified_ic_needs_fewer_iterations_than_ic_and_ic_than_jacobi() {
     let (a, _) = ppe_like(30);
     let b = vec![1.0; a.nrows()];
     let iters = |pre| {
@@ -66,7 +70,16 @@ fn incomplete_cholesky_needs_fewer_iterations_than_jacobi() {
         };
         solve_pcg(&a, &b, &mut x, &s).unwrap().iterations
     };
-    assert!(iters(Preconditioner::IncompleteCholesky) < iters(Preconditioner::Jacobi));
+    let (ic, mic, jacobi) = (
+        iters(Preconditioner::IncompleteCholesky),
+        iters(Preconditioner::ModifiedIncompleteCholesky),
+        iters(Preconditioner::Jacobi),
+    );
+    eprintln!("iterations: MIC(0) {mic}, IC(0) {ic}, Jacobi {jacobi}");
+    assert!(
+        mic < ic && ic < jacobi,
+        "MIC(0) {mic}, IC(0) {ic}, Jacobi {jacobi}"
+    );
 }
 
 #[test]
