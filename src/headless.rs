@@ -1,11 +1,15 @@
 //! `sediment-mps run`: a scenario headless, into an output folder, with a progress bar.
 //! The CLI is a thin layer over this.
 
+use crate::checkpoint::{Checkpoint, CheckpointPlan};
+use crate::figures::EddySettings;
 use crate::output::{ParticleFrames, ProbeLog, StepLog, SummaryWriter, prepare_output_dir};
+use crate::rrd::{RrdOptions, RrdRecorder};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 use crate::solver::StepStats;
 use crate::stream::{Broadcaster, Consumer, Delivery, Frame, Outcome, RunEnd};
+use crate::vtk::VtkWriter;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -14,6 +18,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+#[derive(Default)]
 pub struct RunOptions {
     /// A scenario file, or the name of a built-in one.
     pub scenario: String,
@@ -25,6 +30,18 @@ pub struct RunOptions {
     pub progress: bool,
     /// Also write every frame's particles as CSV into `out/particles/`.
     pub particle_frames: bool,
+    /// Record the run into this Rerun file.
+    pub rrd: Option<PathBuf>,
+    /// With `rrd`: velocity arrows too.
+    pub rrd_arrows: bool,
+    /// Write a VTK series (`.vtu` per frame, `particles.pvd`) into this folder.
+    pub vtk: Option<PathBuf>,
+    /// Write a checkpoint into `out/checkpoints/` every this many simulated seconds.
+    pub checkpoint_every: Option<f64>,
+    /// Continue from this checkpoint instead of starting the scenario.
+    pub resume: Option<PathBuf>,
+    /// Set from outside (Ctrl-C, SIGTERM) to stop the run cleanly.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// What a finished run hands back.
@@ -114,16 +131,41 @@ pub fn run_with(
     opts: &RunOptions,
     extra: impl FnOnce(&Scenario, &crate::scenario::Setup) -> anyhow::Result<Vec<ExtraConsumer>>,
 ) -> anyhow::Result<RunReport> {
-    let (scenario, file) = Scenario::load(&opts.scenario)?;
+    let (text, file, resumed) = match &opts.resume {
+        Some(path) => {
+            let ck = Checkpoint::load(path)?;
+            let label = format!(
+                "{} (from the checkpoint {})",
+                ck.scenario_file,
+                path.display()
+            );
+            (ck.scenario_toml, label, Some((ck.state, ck.end_time)))
+        }
+        None => {
+            let (text, file) = Scenario::load_text(&opts.scenario)?;
+            (text, file, None)
+        }
+    };
+    let scenario = Scenario::from_toml(&text, &file)?;
     let mut setup = scenario.setup();
+    let time_origin = setup.state.time;
+    if let Some((state, end_time)) = resumed {
+        setup.state = state;
+        setup.end_time = end_time;
+    }
     if let Some(t) = opts.until {
         if !(t.is_finite() && t > setup.state.time) {
             bail!(
-                "--until {t}: must be later than the scenario's start time {} s",
+                "--until {t}: must be later than the start time {} s",
                 setup.state.time
             );
         }
         setup.end_time = t;
+    }
+    if let Some(e) = opts.checkpoint_every
+        && !(e.is_finite() && e > 0.0)
+    {
+        bail!("--checkpoint-every {e}: must be a positive number of seconds");
     }
     prepare_output_dir(&opts.out)?;
     let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
@@ -160,6 +202,28 @@ pub fn run_with(
             ),
         ),
     ];
+    if let Some(path) = &opts.rrd {
+        let (w, h) = (scenario.tank.width, scenario.tank.height);
+        let recorder = RrdRecorder::create(
+            path,
+            RrdOptions {
+                d0: scenario.physics.d0,
+                arrows: opts.rrd_arrows,
+                eddies: Some((
+                    EddySettings::for_d0(scenario.physics.d0, 0.5 * w),
+                    glam::DVec2::new(w, h),
+                )),
+            },
+        )?;
+        consumers.push((
+            "Rerun recording",
+            stream.attach("rrd", Box::new(recorder), every),
+        ));
+    }
+    if let Some(dir) = &opts.vtk {
+        let writer = VtkWriter::create(dir)?;
+        consumers.push(("VTK series", stream.attach("vtk", Box::new(writer), every)));
+    }
     if opts.particle_frames {
         let writer = ParticleFrames::create(&opts.out.join("particles"))?;
         consumers.push((
@@ -180,8 +244,20 @@ pub fn run_with(
             ),
         ));
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    let sim = Simulation::new(setup);
+    let stop = opts
+        .stop
+        .clone()
+        .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
+    let end_time = setup.end_time;
+    let mut sim = Simulation::new(setup);
+    sim.time_origin = time_origin;
+    sim.checkpoints = Some(CheckpointPlan {
+        dir: opts.out.join("checkpoints"),
+        every: opts.checkpoint_every,
+        scenario_file: file.clone(),
+        scenario_toml: text.clone(),
+        end_time,
+    });
     let (simulation, end) = sim
         .spawn(stream, stop, opts.threads)
         .join()

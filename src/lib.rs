@@ -10,6 +10,7 @@
 //!   consumers receive its frames; [`output`], [`headless`]: the headless run.
 
 pub mod analysis;
+pub mod checkpoint;
 pub mod figures;
 pub mod geometry;
 pub mod headless;
@@ -21,7 +22,9 @@ pub mod output;
 pub mod pipeline;
 pub mod plot;
 pub mod render;
+pub mod rrd;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
 pub mod stream;
+pub mod vtk;

@@ -5,6 +5,8 @@ use sediment_mps::headless::{self, RunOptions};
 use sediment_mps::scenario::{BUILTIN, Scenario};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Parser)]
 #[command(
@@ -17,27 +19,50 @@ struct Cli {
     command: Command,
 }
 
+/// Outputs and run control shared by `run` and `figures`.
+#[derive(clap::Args)]
+struct RunFlags {
+    /// End time in seconds of simulated time (default: the scenario's time.end, or the
+    /// interrupted run's for --resume).
+    #[arg(long)]
+    until: Option<f64>,
+    /// Solver threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+    /// Also write a VTK series for ParaView (a .vtu per frame and particles.pvd) into DIR.
+    #[arg(long, value_name = "DIR")]
+    vtk: Option<PathBuf>,
+    /// Write a checkpoint into OUT/checkpoints/ every T seconds of simulated time.
+    #[arg(long, value_name = "T")]
+    checkpoint_every: Option<f64>,
+    /// Also record the run for the Rerun viewer into FILE (.rrd; open it with `rerun FILE`).
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
+    /// Put velocity arrows into the recording too.
+    #[arg(long, requires = "rrd")]
+    rrd_arrows: bool,
+    /// Continue from a checkpoint (the scenario comes from it).
+    #[arg(long, value_name = "FILE", conflicts_with = "scenario")]
+    resume: Option<PathBuf>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario headless and write its logs and probe series into a folder.
     Run {
         /// Scenario file (TOML) or built-in name; default: the paper's case.
         scenario: Option<String>,
-        /// End time in seconds of simulated time (default: the scenario's time.end).
-        #[arg(long)]
-        until: Option<f64>,
         /// Output folder.
         #[arg(long, default_value = "captures/run")]
         out: PathBuf,
-        /// Solver threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress output.
-        #[arg(long)]
-        quiet: bool,
         /// Also write every frame's particles as CSV into OUT/particles/.
         #[arg(long)]
         particles: bool,
+        #[command(flatten)]
+        flags: RunFlags,
     },
     /// Run a scenario and draw the paper's figures: fig1.png, fig2.png (snapshots with the
     /// eddies), fig4.png and fig4.csv (probe concentrations), eddies.csv.
@@ -47,18 +72,11 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "captures")]
         out: PathBuf,
-        /// End time in seconds of simulated time (default: the scenario's time.end).
-        #[arg(long)]
-        until: Option<f64>,
         /// Also write a PNG frame every 1/FPS seconds of simulated time into OUT/frames/.
         #[arg(long, value_name = "FPS")]
         frames: Option<f64>,
-        /// Solver threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress output.
-        #[arg(long)]
-        quiet: bool,
+        #[command(flatten)]
+        flags: RunFlags,
     },
     /// Check a scenario file and print its particle counts.
     Check { scenario: Option<String> },
@@ -78,24 +96,45 @@ fn main() -> ExitCode {
 
 const DEFAULT: &str = "gotoh-fredsoe-2000";
 
+/// Ctrl-C and SIGTERM set this; the solver then stops after its step, the outputs are
+/// closed and a last checkpoint is written.
+fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone())?;
+    }
+    Ok(stop)
+}
+
+fn run_options(scenario: Option<String>, out: &std::path::Path, f: RunFlags) -> RunOptions {
+    RunOptions {
+        scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
+        until: f.until,
+        out: out.to_path_buf(),
+        threads: f.threads,
+        progress: !f.quiet,
+        vtk: f.vtk,
+        rrd: f.rrd,
+        rrd_arrows: f.rrd_arrows,
+        checkpoint_every: f.checkpoint_every,
+        resume: f.resume,
+        stop: stop_on_signals().ok(),
+        ..Default::default()
+    }
+}
+
 fn real_main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Run {
             scenario,
-            until,
             out,
-            threads,
-            quiet,
             particles,
+            flags,
         } => {
             let opts = RunOptions {
-                scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
-                until,
-                out: out.clone(),
-                threads,
-                progress: !quiet,
                 particle_frames: particles,
+                ..run_options(scenario, &out, flags)
             };
             let report = headless::run(&opts)?;
             let end = &report.end;
@@ -112,10 +151,8 @@ fn real_main() -> anyhow::Result<()> {
         Command::Figures {
             scenario,
             out,
-            until,
             frames,
-            threads,
-            quiet,
+            flags,
         } => {
             if let Some(fps) = frames {
                 anyhow::ensure!(
@@ -123,14 +160,7 @@ fn real_main() -> anyhow::Result<()> {
                     "--frames {fps}: must be a positive number of frames per second"
                 );
             }
-            let opts = RunOptions {
-                scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
-                until,
-                out: out.clone(),
-                threads,
-                progress: !quiet,
-                particle_frames: false,
-            };
+            let opts = run_options(scenario, &out, flags);
             let report = headless::run_with(&opts, |sc, setup| {
                 let spec = sediment_mps::figures::FigureSpec {
                     out: out.clone(),

@@ -282,6 +282,20 @@ pub struct Setup {
 }
 
 impl Scenario {
+    /// The text of a scenario file, or of a built-in one by name, with the name to give it
+    /// in messages.
+    pub fn load_text(spec: &str) -> Result<(String, String), ScenarioError> {
+        if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == spec) {
+            return Ok((text.to_string(), format!("<built-in {name}>")));
+        }
+        let file = PathBuf::from(spec).display().to_string();
+        let text = std::fs::read_to_string(spec).map_err(|cause| ScenarioError::Io {
+            file: file.clone(),
+            cause,
+        })?;
+        Ok((text, file))
+    }
+
     /// Reads a scenario from a file path, or a built-in one by name.
     pub fn load(spec: &str) -> Result<(Scenario, String), ScenarioError> {
         if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == spec) {

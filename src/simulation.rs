@@ -2,6 +2,7 @@
 //! (SPlisHSPlasH-style, not every n steps) and ends with a [`RunEnd`]. The headless run
 //! and the window share it.
 
+use crate::checkpoint::CheckpointPlan;
 use crate::scenario::{Probe, Setup};
 use crate::solver::{Solver, State};
 use crate::stream::{Broadcaster, Frame, Message, Outcome, ProbeSample, RunEnd};
@@ -43,16 +44,23 @@ pub struct Simulation {
     pub probes: Vec<Probe>,
     pub output_interval: f64,
     pub end_time: f64,
+    /// Frames (and checkpoints) fall at time_origin + k · interval: the scenario's start,
+    /// also for a run resumed from a checkpoint.
+    pub time_origin: f64,
+    pub checkpoints: Option<CheckpointPlan>,
 }
 
 impl Simulation {
     pub fn new(setup: Setup) -> Self {
+        let time_origin = setup.state.time;
         Self {
             solver: Solver::new(setup.params),
             state: setup.state,
             probes: setup.probes,
             output_interval: setup.output_interval,
             end_time: setup.end_time,
+            time_origin,
+            checkpoints: None,
         }
     }
 
@@ -60,13 +68,16 @@ impl Simulation {
     /// t_start + k · interval: the first step that reaches each such time publishes one.
     pub fn run(&mut self, out: &mut Broadcaster, stop: &AtomicBool) -> Arc<RunEnd> {
         let started = Instant::now();
-        let t0 = self.state.time;
+        let t0 = self.time_origin;
         let interval = self.output_interval;
         // A mark counts as reached within a millionth of an interval.
         let slack = 1e-6 * interval;
-        let mut next_mark = 0u64;
+        let mut next_mark = ((self.state.time - t0) / interval - 1e-6).ceil().max(0.0) as u64;
         let mut frame_step = None;
         let mut last_good = None;
+        let mut checkpoint_error = None;
+        let ck_every = self.checkpoints.as_ref().and_then(|c| c.every);
+        let mut next_ck = ck_every.map(|e| ((self.state.time - t0) / e + 1e-6).floor() as u64 + 1);
         let outcome = loop {
             if self.state.time >= t0 + next_mark as f64 * interval - slack {
                 self.publish_frame(out);
@@ -88,6 +99,21 @@ impl Simulation {
                     reason: format!("output consumer failed: {}", out.lost().join(", ")),
                 };
             }
+            if let (Some(every), Some(k)) = (ck_every, next_ck.as_mut())
+                && self.state.time >= t0 + *k as f64 * every - 1e-6 * every
+            {
+                if let Err(e) =
+                    self.write_checkpoint(&format!("checkpoint_t{:.4}.json", self.state.time))
+                {
+                    checkpoint_error = Some(e.to_string());
+                    break Outcome::Stopped {
+                        reason: format!("checkpoint failed: {e:#}"),
+                    };
+                }
+                while self.state.time >= t0 + *k as f64 * every - 1e-6 * every {
+                    *k += 1;
+                }
+            }
             let before = self.state.clone();
             match self.solver.step(&mut self.state) {
                 Ok(stats) => out.publish(Message::Step(stats)),
@@ -107,6 +133,22 @@ impl Simulation {
         if frame_step != Some(self.state.step) && last_good.is_none() {
             self.publish_frame(out);
         }
+        // A stopped run leaves a checkpoint to resume from.
+        let outcome = match outcome {
+            Outcome::Stopped { reason }
+                if checkpoint_error.is_none() && self.checkpoints.is_some() =>
+            {
+                match self.write_checkpoint("checkpoint_last.json") {
+                    Ok(path) => Outcome::Stopped {
+                        reason: format!("{reason}; resume with --resume {}", path.display()),
+                    },
+                    Err(e) => Outcome::Stopped {
+                        reason: format!("{reason}; the last checkpoint failed: {e:#}"),
+                    },
+                }
+            }
+            other => other,
+        };
         let end = Arc::new(RunEnd {
             outcome,
             steps: self.state.step,
@@ -118,6 +160,13 @@ impl Simulation {
         out.publish(Message::End(end.clone()));
         out.close();
         end
+    }
+
+    fn write_checkpoint(&self, name: &str) -> anyhow::Result<std::path::PathBuf> {
+        match &self.checkpoints {
+            Some(plan) => plan.write(&self.state, name),
+            None => anyhow::bail!("no checkpoint folder"),
+        }
     }
 
     fn publish_frame(&self, out: &mut Broadcaster) {

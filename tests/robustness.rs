@@ -30,8 +30,7 @@ fn a_diverging_run_stops_with_step_time_and_cause_and_keeps_its_outputs() {
         until: None,
         out: out.clone(),
         threads: Some(2),
-        progress: false,
-        particle_frames: false,
+        ..Default::default()
     })
     .unwrap();
     let Outcome::Failed { step, time, error } = &report.end.outcome else {

@@ -1,0 +1,200 @@
+//! Rerun recordings (`.rrd`, rerun 0.36 SDK): a consumer of the solver stream. Open one
+//! with `rerun FILE`.
+//!
+//! - timelines `sim_time` (s) and `step`; particles at the output rate, scalars every step;
+//! - `particles`: Points2D with a class id per phase (an AnnotationContext names and colours
+//!   them), radii d0/2, and per particle `speed`, `pressure`, `concentration`;
+//! - `particles/velocity`: Arrows2D (optional); `walls`: logged once, statically;
+//! - `probes/<name>`, `solver/v_max`, `solver/dt`, `solver/ppe_iterations`: Scalars;
+//! - `eddies`: labelled points (A, A', B, B' once named);
+//! - a blueprint: the particles beside the concentration and solver plots.
+
+use crate::analysis::EddyTracker;
+use crate::figures::EddySettings;
+use crate::solver::{Kind, StepStats};
+use crate::stream::{Consumer, Frame, RunEnd};
+use anyhow::Context;
+use glam::DVec2;
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
+};
+use std::path::{Path, PathBuf};
+
+pub struct RrdOptions {
+    pub d0: f64,
+    pub arrows: bool,
+    /// Eddy detection on every frame (the figures' settings), with the tank's size.
+    pub eddies: Option<(EddySettings, DVec2)>,
+}
+
+pub struct RrdRecorder {
+    rec: rerun::RecordingStream,
+    path: PathBuf,
+    opts: RrdOptions,
+    walls_logged: bool,
+    tracker: Option<EddyTracker>,
+}
+
+const LIQUID: u16 = 0;
+const SOLID: u16 = 1;
+const WALL: u16 = 2;
+
+fn class(kind: Kind) -> u16 {
+    match kind {
+        Kind::Liquid => LIQUID,
+        Kind::Solid => SOLID,
+        Kind::Wall => WALL,
+    }
+}
+
+impl RrdRecorder {
+    /// Creates the file (so that a bad path fails before the run) and logs the static parts.
+    pub fn create(path: &Path, opts: RrdOptions) -> anyhow::Result<Self> {
+        // Fail early, with the path, where the SDK would only report later.
+        std::fs::File::create(path)
+            .with_context(|| format!("cannot create the recording {}", path.display()))?;
+        let rec = rerun::RecordingStreamBuilder::new("sediment-mps")
+            .save(path)
+            .with_context(|| format!("cannot create the recording {}", path.display()))?;
+        let ctx = rerun::AnnotationContext::new([
+            (LIQUID, "liquid", rerun::Rgba32::from_rgb(140, 190, 255)),
+            (SOLID, "solid", rerun::Rgba32::from_rgb(140, 84, 36)),
+            (WALL, "wall", rerun::Rgba32::from_rgb(140, 140, 140)),
+        ]);
+        rec.log_static("/", &ctx)?;
+        let blueprint = Blueprint::new(Horizontal::new([
+            Spatial2DView::new("Particles")
+                .with_origin("/")
+                .with_contents(["/particles/**", "/walls", "/eddies"])
+                .into(),
+            Vertical::new([
+                TimeSeriesView::new("Concentration at the probes")
+                    .with_origin("/probes")
+                    .into(),
+                TimeSeriesView::new("Solver").with_origin("/solver").into(),
+            ])
+            .into(),
+        ]));
+        blueprint.send(&rec, BlueprintActivation::default())?;
+        let tracker = opts
+            .eddies
+            .as_ref()
+            .map(|(s, _)| EddyTracker::new(s.tracking));
+        Ok(Self {
+            rec,
+            path: path.to_path_buf(),
+            opts,
+            walls_logged: false,
+            tracker,
+        })
+    }
+
+    fn set_time(&self, step: u64, time: f64) {
+        self.rec.set_time_sequence("step", step as i64);
+        self.rec.set_duration_secs("sim_time", time);
+    }
+}
+
+impl Consumer for RrdRecorder {
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.set_time(s.step, s.time);
+        self.rec
+            .log("solver/v_max", &rerun::Scalars::new([s.v_max]))?;
+        self.rec.log("solver/dt", &rerun::Scalars::new([s.dt]))?;
+        self.rec.log(
+            "solver/ppe_iterations",
+            &rerun::Scalars::new([s.ppe_iterations as f64]),
+        )?;
+        Ok(())
+    }
+
+    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+        self.set_time(f.step, f.time);
+        let radius = 0.5 * self.opts.d0 as f32;
+        let pts = |pred: &dyn Fn(Kind) -> bool| -> (Vec<[f32; 2]>, Vec<u16>, Vec<usize>) {
+            let idx: Vec<usize> = (0..f.pos.len()).filter(|&i| pred(f.kind[i])).collect();
+            (
+                idx.iter()
+                    .map(|&i| [f.pos[i].x as f32, f.pos[i].y as f32])
+                    .collect(),
+                idx.iter().map(|&i| class(f.kind[i])).collect(),
+                idx,
+            )
+        };
+        if !self.walls_logged {
+            let (p, c, _) = pts(&|k| k == Kind::Wall);
+            let walls = rerun::Points2D::new(p)
+                .with_class_ids(c)
+                .with_radii([radius]);
+            self.rec.log_static("walls", &walls)?;
+            self.walls_logged = true;
+        }
+        let (p, c, idx) = pts(&|k| k.is_fluid());
+        let n = p.len();
+        let points = rerun::Points2D::new(p.clone())
+            .with_class_ids(c)
+            .with_radii(std::iter::repeat_n(radius, n));
+        let fields = rerun::AnyValues::default()
+            .with_component::<rerun::components::Scalar>(
+                "speed",
+                idx.iter().map(|&i| f.vel[i].length()),
+            )
+            .with_component::<rerun::components::Scalar>(
+                "pressure",
+                idx.iter().map(|&i| f.pressure[i]),
+            )
+            .with_component::<rerun::components::Scalar>(
+                "concentration",
+                idx.iter().map(|&i| f.concentration[i]),
+            );
+        self.rec
+            .log("particles", &[&points as &dyn rerun::AsComponents, &fields])?;
+        if self.opts.arrows {
+            let v: Vec<[f32; 2]> = idx
+                .iter()
+                .map(|&i| [f.vel[i].x as f32 * 0.05, f.vel[i].y as f32 * 0.05])
+                .collect();
+            self.rec.log(
+                "particles/velocity",
+                &rerun::Arrows2D::from_vectors(v).with_origins(p),
+            )?;
+        }
+        for probe in &f.probes {
+            self.rec.log(
+                format!("probes/{}", probe.name),
+                &rerun::Scalars::new([probe.concentration]),
+            )?;
+        }
+        if let (Some((settings, upper)), Some(tracker)) = (&self.opts.eddies, &mut self.tracker) {
+            let found = settings.detect(f, *upper);
+            let tracked = tracker.push(f.time, found).eddies.clone();
+            let labels: Vec<String> = tracked
+                .iter()
+                .map(|t| {
+                    tracker
+                        .name_of(t.id)
+                        .map_or_else(|| format!("eddy {}", t.id), |n| n.replace('\'', "′"))
+                })
+                .collect();
+            let centres: Vec<[f32; 2]> = tracked
+                .iter()
+                .map(|t| [t.eddy.centre.x as f32, t.eddy.centre.y as f32])
+                .collect();
+            let radii: Vec<f32> = tracked.iter().map(|t| t.eddy.radius as f32).collect();
+            self.rec.log(
+                "eddies",
+                &rerun::Points2D::new(centres)
+                    .with_radii(radii)
+                    .with_labels(labels)
+                    .with_colors([rerun::Rgba32::from_rgb(220, 20, 20)]),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
+        self.rec
+            .flush_blocking()
+            .with_context(|| format!("cannot finish the recording {}", self.path.display()))
+    }
+}

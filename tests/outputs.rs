@@ -1,0 +1,338 @@
+//! Nothing a run produced is lost: checkpoints that resume bit for bit, Rerun recordings
+//! and VTK series read by independent readers, clean stops on SIGTERM, clear errors for
+//! damaged checkpoints and unwritable paths.
+//!
+//! The independent readers are the official `rerun` CLI (rerun-sdk 0.36.3 from PyPI) and
+//! Python's meshio; `.ci/run` installs both.
+
+use sediment_mps::headless::{self, RunOptions};
+use sediment_mps::stream::Outcome;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "sediment-mps-outputs-{}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(opts: RunOptions) -> headless::RunReport {
+    headless::run(&RunOptions {
+        threads: Some(2),
+        ..opts
+    })
+    .unwrap()
+}
+
+fn bits(s: &sediment_mps::solver::State) -> Vec<u64> {
+    let p = &s.particles;
+    p.pos
+        .iter()
+        .chain(&p.vel)
+        .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+        .chain(p.pressure.iter().map(|x| x.to_bits()))
+        .collect()
+}
+
+#[test]
+fn a_resumed_run_is_bit_identical_to_a_straight_one() {
+    let dir = scratch("resume");
+    let straight = run(RunOptions {
+        scenario: "dam-break".into(),
+        until: Some(0.06),
+        out: dir.join("straight"),
+        ..Default::default()
+    });
+    let first = run(RunOptions {
+        scenario: "dam-break".into(),
+        until: Some(0.035),
+        out: dir.join("first"),
+        checkpoint_every: Some(0.02),
+        ..Default::default()
+    });
+    assert_eq!(first.end.outcome, Outcome::Completed);
+    let ck: Vec<PathBuf> = std::fs::read_dir(dir.join("first/checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(ck.len(), 1, "one checkpoint at t ≈ 0.02 s: {ck:?}");
+    let resumed = run(RunOptions {
+        resume: Some(ck[0].clone()),
+        until: Some(0.06),
+        out: dir.join("resumed"),
+        ..Default::default()
+    });
+    assert_eq!(resumed.end.outcome, Outcome::Completed);
+    assert_eq!(
+        resumed.simulation.state.step,
+        straight.simulation.state.step
+    );
+    assert!(
+        bits(&resumed.simulation.state) == bits(&straight.simulation.state),
+        "the resumed run differs"
+    );
+}
+
+#[test]
+fn a_damaged_or_foreign_checkpoint_is_a_clear_error() {
+    let dir = scratch("damaged");
+    run(RunOptions {
+        scenario: "hydrostatic".into(),
+        until: Some(0.03),
+        out: dir.join("a"),
+        checkpoint_every: Some(0.02),
+        ..Default::default()
+    });
+    let ck = std::fs::read_dir(dir.join("a/checkpoints"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let text = std::fs::read_to_string(&ck).unwrap();
+    let try_resume = |name: &str, content: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, content).unwrap();
+        headless::run(&RunOptions {
+            resume: Some(path),
+            out: dir.join("b"),
+            ..Default::default()
+        })
+        .err()
+        .expect("must fail")
+        .to_string()
+    };
+    let msg = try_resume("truncated.json", &text[..text.len() / 2]);
+    assert!(
+        msg.contains("truncated.json") && msg.contains("damaged"),
+        "{msg}"
+    );
+    // One digit of a position changed: valid JSON, wrong checksum.
+    let start = text.find("\"pos\":[[").unwrap();
+    let i = start + text[start..].find(',').unwrap() - 1; // the last digit of the first x
+    assert!(text.as_bytes()[i].is_ascii_digit());
+    let mut tampered = text.clone().into_bytes();
+    tampered[i] = if tampered[i] == b'1' { b'2' } else { b'1' };
+    let msg = try_resume("tampered.json", std::str::from_utf8(&tampered).unwrap());
+    assert!(msg.contains("damaged") && msg.contains("checksum"), "{msg}");
+    let msg = try_resume(
+        "old.json",
+        &text.replacen(
+            &format!("\"program_version\":\"{}\"", env!("CARGO_PKG_VERSION")),
+            "\"program_version\":\"0.0.1\"",
+            1,
+        ),
+    );
+    assert!(msg.contains("written by sediment-mps 0.0.1"), "{msg}");
+    let msg = try_resume("other.json", "{\"hello\": 1}");
+    assert!(msg.contains("not a sediment-mps checkpoint"), "{msg}");
+}
+
+fn cli() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+}
+
+#[test]
+fn unwritable_rrd_and_vtk_paths_fail_before_the_run() {
+    let dir = scratch("unwritable");
+    std::fs::write(dir.join("file"), "x").unwrap();
+    for (flag, value) in [
+        ("--rrd", dir.join("file/run.rrd")),
+        ("--vtk", dir.join("file/vtk")),
+    ] {
+        let out = cli()
+            .args(["run", "hydrostatic", "--quiet", "--out"])
+            .arg(dir.join("out"))
+            .arg(flag)
+            .arg(&value)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{flag}");
+        assert!(
+            err.contains("cannot create") && err.contains("file/"),
+            "{flag}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        let steps = std::fs::read_to_string(dir.join("out/steps.csv")).unwrap_or_default();
+        assert!(steps.lines().count() <= 1, "{flag}: the run started");
+    }
+}
+
+fn rerun_verify(path: &Path) {
+    let out = Command::new("rerun")
+        .args(["rrd", "verify"])
+        .arg(path)
+        .output()
+        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3)");
+    assert!(
+        out.status.success(),
+        "rerun rrd verify failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Reads the .pvd and .vtu files with meshio and prints, per file, the point count and the
+/// point-data names.
+fn meshio_summary(pvd_dir: &Path) -> String {
+    let script = r#"
+import sys, glob, os, meshio, xml.etree.ElementTree as ET
+d = sys.argv[1]
+files = [e.get('file') for e in ET.parse(os.path.join(d, 'particles.pvd')).getroot().iter('DataSet')]
+for f in files:
+    m = meshio.read(os.path.join(d, f))
+    print(f, len(m.points), ','.join(sorted(m.point_data)))
+"#;
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .arg(pvd_dir)
+        .output()
+        .expect("python3 with meshio");
+    assert!(
+        out.status.success(),
+        "meshio failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn a_short_run_writes_a_valid_recording_and_vtk_series() {
+    let dir = scratch("rrd");
+    let rrd = dir.join("run.rrd");
+    let report = run(RunOptions {
+        scenario: "hydrostatic".into(),
+        until: Some(0.2),
+        out: dir.join("out"),
+        rrd: Some(rrd.clone()),
+        rrd_arrows: true,
+        vtk: Some(dir.join("vtk")),
+        ..Default::default()
+    });
+    assert_eq!(report.end.outcome, Outcome::Completed);
+    rerun_verify(&rrd);
+    // The recording holds the expected entities and one particle frame per output time:
+    // `rerun rrd print` lists its chunks as "… with N rows (…) - /entity - data columns: […]".
+    let out = Command::new("rerun")
+        .args(["rrd", "print"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut rows = std::collections::BTreeMap::<String, usize>::new();
+    for line in String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter(|l| l.starts_with("Chunk("))
+    {
+        let n: usize = line
+            .split(" with ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap();
+        let entity = line.split(" - ").nth(1).unwrap().to_string();
+        *rows.entry(entity).or_default() += n;
+    }
+    for entity in [
+        "/particles",
+        "/particles/velocity",
+        "/walls",
+        "/eddies",
+        "/probes/bottom",
+        "/solver/v_max",
+        "/solver/dt",
+        "/solver/ppe_iterations",
+    ] {
+        assert!(rows.contains_key(entity), "{entity} missing: {rows:?}");
+    }
+    assert_eq!(
+        rows["/particles"], 5,
+        "frames at 0, 0.05, …, 0.2 s: {rows:?}"
+    );
+    assert_eq!(rows["/solver/v_max"], 200, "one per step: {rows:?}");
+    let summary = meshio_summary(&dir.join("vtk"));
+    let lines: Vec<&str> = summary.lines().collect();
+    assert_eq!(lines.len(), 5, "{summary}");
+    for l in lines {
+        let mut it = l.split_whitespace();
+        let (_, n, fields) = (it.next(), it.next().unwrap(), it.next().unwrap());
+        assert_eq!(n, "992", "600 liquid + 392 wall particles: {l}");
+        assert_eq!(
+            fields,
+            "concentration,free_surface,number_density,phase,pressure,velocity"
+        );
+    }
+}
+
+/// SIGTERM in the middle of a run: the recording, the VTK series and the CSVs stay
+/// readable and the last checkpoint resumes.
+#[test]
+fn sigterm_leaves_readable_outputs_and_a_checkpoint_that_resumes() {
+    let dir = scratch("sigterm");
+    let out = dir.join("out");
+    let mut child = cli()
+        .args(["run", "dam-break", "--quiet", "--out"])
+        .arg(&out)
+        .arg("--rrd")
+        .arg(dir.join("run.rrd"))
+        .arg("--vtk")
+        .arg(dir.join("vtk"))
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (a few frames written), then stop it.
+    let started = std::time::Instant::now();
+    while std::fs::read_dir(dir.join("vtk"))
+        .map(|d| d.count())
+        .unwrap_or(0)
+        < 4
+    {
+        assert!(started.elapsed().as_secs() < 60, "the run did not start");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "a stopped run reports it");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "stopped");
+    let stopped_at = summary["end_time_s"].as_f64().unwrap();
+    assert!(stopped_at < 0.18, "stopped at {stopped_at}");
+    rerun_verify(&dir.join("run.rrd"));
+    assert!(meshio_summary(&dir.join("vtk")).lines().count() >= 3);
+    let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    assert_eq!(
+        steps.lines().count() as u64,
+        1 + summary["steps"].as_u64().unwrap(),
+        "every step logged"
+    );
+    let ck = out.join("checkpoints/checkpoint_last.json");
+    let resumed = cli()
+        .args(["run", "--quiet", "--until", "0.19", "--out"])
+        .arg(dir.join("resumed"))
+        .arg("--resume")
+        .arg(&ck)
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+}
