@@ -411,15 +411,21 @@ fn tank_view(width_m: f64, top: f64, px_width: u32, origin: [f32; 2]) -> PanelVi
     }
 }
 
+/// The top of the drawn world: the tank's walls, but no more than 0.5 m (the paper's tank
+/// is 0.6 m high to hold the hopper; what happens happens below 0.5 m).
+fn view_top(tank_height: f64) -> f64 {
+    tank_height.min(0.5)
+}
+
 /// A snapshot figure: one panel per frame, stacked.
 pub fn snapshot_figure(
     panels: &[(&Frame, Vec<(&str, &Eddy)>)],
-    tank_width: f64,
+    tank: [f64; 2],
     title: &str,
     opts: &DrawOptions,
 ) -> Scene {
     let width = 1600u32;
-    let top = 0.50;
+    let (tank_width, top) = (tank[0], view_top(tank[1]));
     let probe = tank_view(tank_width, top, width, [70.0, 0.0]);
     let panel_h = probe.size_px()[1] + 50.0;
     let height = (60.0 + panel_h * panels.len() as f32) as u32;
@@ -449,11 +455,11 @@ pub fn snapshot_figure(
 pub fn frame_scene(
     frame: &Frame,
     eddies: &[(&str, &Eddy)],
-    tank_width: f64,
+    tank: [f64; 2],
     opts: &DrawOptions,
 ) -> Scene {
     let width = 1280u32;
-    let view = tank_view(tank_width, 0.50, width, [60.0, 40.0]);
+    let view = tank_view(tank[0], view_top(tank[1]), width, [60.0, 40.0]);
     let height = (view.size_px()[1] + 80.0) as u32;
     let mut scene = Scene::new(width, height, [0.96, 0.96, 0.96, 1.0]);
     draw_panel(&mut scene, &view, frame, eddies, opts);
@@ -611,7 +617,12 @@ impl FigureCollector {
             if panels.is_empty() {
                 continue;
             }
-            let scene = snapshot_figure(&panels, self.spec.tank_width, title, &opts);
+            let scene = snapshot_figure(
+                &panels,
+                [self.spec.tank_width, self.spec.tank_height],
+                title,
+                &opts,
+            );
             let path = out.join(file);
             renderer
                 .render_to_image(gpu, &scene)?
@@ -677,7 +688,12 @@ impl Consumer for FigureCollector {
                 d0: self.spec.d0,
                 ..Default::default()
             };
-            let scene = frame_scene(f, &eddies, self.spec.tank_width, &opts);
+            let scene = frame_scene(
+                f,
+                &eddies,
+                [self.spec.tank_width, self.spec.tank_height],
+                &opts,
+            );
             let path = self
                 .spec
                 .out
