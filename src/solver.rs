@@ -182,6 +182,17 @@ pub struct Params {
     pub domain: [DVec2; 2],
 }
 
+impl Params {
+    /// The density of a particle's phase; walls count as liquid (they bound it).
+    #[inline]
+    pub fn density(&self, kind: Kind) -> f64 {
+        match kind {
+            Kind::Solid => self.density_solid,
+            _ => self.density_liquid,
+        }
+    }
+}
+
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct StepStats {
@@ -297,13 +308,6 @@ impl Solver {
             kernels,
             timers: StageTimers::default(),
             work: Workspace::default(),
-        }
-    }
-
-    fn density(&self, kind: Kind) -> f64 {
-        match kind {
-            Kind::Solid => self.params.density_solid,
-            _ => self.params.density_liquid,
         }
     }
 
@@ -425,18 +429,7 @@ impl Solver {
                 pos_star[i] += dt * vel_star[i];
             }
             if p.stabilization.collision_distance > 0.0 {
-                collide(
-                    pos_star,
-                    vel_star,
-                    kind,
-                    nb,
-                    n_fluid,
-                    dt,
-                    p.stabilization.collision_distance * p.d0,
-                    p.stabilization.collision_restitution,
-                    p.density_liquid,
-                    p.density_solid,
-                );
+                collide(pos_star, vel_star, kind, nb, n_fluid, dt, &p);
             }
         });
         check_particles(
@@ -506,10 +499,7 @@ impl Solver {
                     let mut vals = Vec::with_capacity(chunk.len() * 32);
                     let mut rhs = Vec::with_capacity(chunk.len());
                     for &i in chunk {
-                        let rho = match kind[i] {
-                            Kind::Solid => p.density_solid,
-                            _ => p.density_liquid,
-                        };
+                        let rho = p.density(kind[i]);
                         let row_i = work.unknown[i] as usize;
                         let start = cols.len();
                         // Own: the row as printed, scaled by ρ_i. PairMean: divided by the
@@ -530,13 +520,7 @@ impl Solver {
                             }
                             let a = match p.stabilization.ppe_density {
                                 PpeDensity::Own => coef * w,
-                                PpeDensity::PairMean => {
-                                    let rho_j = match kind[j] {
-                                        Kind::Solid => p.density_solid,
-                                        _ => p.density_liquid,
-                                    };
-                                    coef * w * 2.0 / (rho + rho_j)
-                                }
+                                PpeDensity::PairMean => coef * w * 2.0 / (rho + p.density(kind[j])),
                             };
                             diag += a;
                             let row_j = work.unknown[j];
@@ -643,11 +627,7 @@ impl Solver {
                 })
                 .collect();
             for i in 0..n_fluid {
-                let rho = if kind[i] == Kind::Solid {
-                    p.density_solid
-                } else {
-                    p.density_liquid
-                };
+                let rho = p.density(kind[i]);
                 let u_new = work.vel_star[i] - dt / rho * grads[i];
                 parts.pos[i] = work.pos_star[i] + dt * (u_new - work.vel_star[i]);
                 parts.vel[i] = u_new;
@@ -703,18 +683,12 @@ impl Solver {
         )
         .unwrap_or(0.0)
     }
-
-    /// Mass of a particle of this kind per unit depth (ρ d0²).
-    pub fn particle_mass(&self, kind: Kind) -> f64 {
-        self.density(kind) * self.params.d0 * self.params.d0
-    }
 }
 
 /// Inelastic collisions of too-close fluid particles (Koshizuka's sample code): an
-/// approaching pair closer than `distance` loses the normal part of its relative velocity
+/// approaching pair closer than `collision_distance` loses the normal part of its relative velocity
 /// times (1 + e). Walls are immovable. Velocities are read from a copy, so the result does
 /// not depend on the order of the pairs.
-#[allow(clippy::too_many_arguments)]
 fn collide(
     pos: &mut [DVec2],
     vel: &mut [DVec2],
@@ -722,13 +696,12 @@ fn collide(
     nb: &NeighborList,
     n_fluid: usize,
     dt: f64,
-    distance: f64,
-    restitution: f64,
-    rho_l: f64,
-    rho_s: f64,
+    p: &Params,
 ) {
+    let distance = p.stabilization.collision_distance * p.d0;
+    let restitution = p.stabilization.collision_restitution;
     let d2 = distance * distance;
-    let mass = |k: Kind| if k == Kind::Solid { rho_s } else { rho_l };
+    let mass = |k: Kind| p.density(k);
     let (pos_r, vel_r) = (&*pos, &*vel);
     let new_vel: Vec<DVec2> = (0..n_fluid)
         .into_par_iter()

@@ -3,7 +3,6 @@
 //! by hand (ASCII): the Rust VTK crates are unmaintained, and the format is small.
 //! The `.pvd` is rewritten after every frame, so a stopped run leaves a valid series.
 
-use crate::solver::Kind;
 use crate::stream::{Consumer, Frame};
 use anyhow::Context;
 use std::fmt::Write as _;
@@ -167,6 +166,3 @@ impl Consumer for VtkWriter {
         self.write_pvd()
     }
 }
-
-/// The phase codes of the `phase` array, for readers.
-pub const PHASE_CODES: [(Kind, u8); 3] = [(Kind::Liquid, 0), (Kind::Solid, 1), (Kind::Wall, 2)];
