@@ -57,6 +57,8 @@ pub struct DrawOptions {
     /// Spacing of the vector grid (m).
     pub vector_spacing: f64,
     pub d0: f64,
+    /// Inner width of the tank (m): the water surface is drawn up to it.
+    pub tank_width: f64,
 }
 
 impl Default for DrawOptions {
@@ -71,6 +73,7 @@ impl Default for DrawOptions {
             reference_speed: 1.0,
             vector_spacing: 0.02,
             d0: 0.01,
+            tank_width: f64::INFINITY,
         }
     }
 }
@@ -244,15 +247,12 @@ pub fn draw_panel(
         }
     }
     if opts.surface {
-        let line: Vec<[f32; 2]> = water_surface(
-            frame,
-            opts.d0,
-            view.world_max.x.min(frame_tank_width(frame)),
-        )
-        .into_iter()
-        .filter(|p| view.contains(*p))
-        .map(|p| view.px(p))
-        .collect();
+        let line: Vec<[f32; 2]> =
+            water_surface(frame, opts.d0, view.world_max.x.min(opts.tank_width))
+                .into_iter()
+                .filter(|p| view.contains(*p))
+                .map(|p| view.px(p))
+                .collect();
         scene.polyline(&line, 2.0, SURFACE);
     }
     if opts.eddies {
@@ -339,18 +339,6 @@ pub fn draw_panel(
             opts.color.label(),
         );
     }
-}
-
-fn frame_tank_width(frame: &Frame) -> f64 {
-    // The right wall's inner face: the smallest x of the wall particles right of all fluid.
-    let fluid_max = (0..frame.pos.len())
-        .filter(|&i| frame.kind[i].is_fluid())
-        .map(|i| frame.pos[i].x)
-        .fold(0.0, f64::max);
-    (0..frame.pos.len())
-        .filter(|&i| frame.kind[i] == Kind::Wall && frame.pos[i].x > fluid_max)
-        .map(|i| frame.pos[i].x)
-        .fold(f64::INFINITY, f64::min)
 }
 
 fn ring(scene: &mut Scene, c: [f32; 2], r: f32, width: f32, color: Rgba) {
@@ -567,6 +555,16 @@ impl FigureCollector {
             .any(|&w| (t - w).abs() <= 0.5 * dt_frame + 1e-9)
     }
 
+    /// How the figures and frames of this case are drawn, with vectors scaled to `reference_speed`.
+    fn draw_options(&self, reference_speed: f64) -> DrawOptions {
+        DrawOptions {
+            reference_speed,
+            d0: self.spec.d0,
+            tank_width: self.spec.tank_width,
+            ..Default::default()
+        }
+    }
+
     /// The probe series gathered so far.
     pub fn series(&self) -> &[Series] {
         &self.series
@@ -578,11 +576,7 @@ impl FigureCollector {
         let mut written = Vec::new();
         let (gpu, renderer) = (&self.gpu, &self.renderer);
         let named = self.tracker.named();
-        let opts = DrawOptions {
-            reference_speed: self.max_speed,
-            d0: self.spec.d0,
-            ..Default::default()
-        };
+        let opts = self.draw_options(self.max_speed);
         for (file, times, title) in [
             (
                 "fig1.png",
@@ -678,16 +672,12 @@ impl Consumer for FigureCollector {
         if self.wanted(f.time, self.spec.frame_interval) {
             self.kept.push(f.clone());
         }
-        if let Some((every, count)) = &mut self.video
-            && f.time >= *count as f64 * *every - 1e-9
+        if let Some((every, count)) = self.video
+            && f.time >= count as f64 * every - 1e-9
         {
             let named = self.tracker.named();
             let eddies = named.last().map(|n| n.eddies.clone()).unwrap_or_default();
-            let opts = DrawOptions {
-                reference_speed: self.max_speed.max(1e-3),
-                d0: self.spec.d0,
-                ..Default::default()
-            };
+            let opts = self.draw_options(self.max_speed.max(1e-3));
             let scene = frame_scene(
                 f,
                 &eddies,
@@ -698,12 +688,12 @@ impl Consumer for FigureCollector {
                 .spec
                 .out
                 .join("frames")
-                .join(format!("frame_{:05}.png", *count));
+                .join(format!("frame_{count:05}.png"));
             self.renderer
                 .render_to_image(&self.gpu, &scene)?
                 .save(&path)
                 .with_context(|| format!("cannot write {}", path.display()))?;
-            *count += 1;
+            self.video = Some((every, count + 1));
         }
         Ok(())
     }

@@ -7,7 +7,7 @@ use crate::linalg::Preconditioner;
 use crate::solver::{Gate, Kind, NO_GATE, Params, Particles, PpeDensity, Stabilization, State};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The paper's case, embedded so that the main command works from any folder.
 pub const GOTOH_FREDSOE_2000: &str = include_str!("../assets/scenarios/gotoh-fredsoe-2000.toml");
@@ -298,21 +298,8 @@ impl Scenario {
 
     /// Reads a scenario from a file path, or a built-in one by name.
     pub fn load(spec: &str) -> Result<(Scenario, String), ScenarioError> {
-        if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == spec) {
-            let file = format!("<built-in {name}>");
-            return Ok((Self::from_toml(text, &file)?, file));
-        }
-        let path = PathBuf::from(spec);
-        Self::from_file(&path).map(|s| (s, path.display().to_string()))
-    }
-
-    pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|cause| ScenarioError::Io {
-            file: file.clone(),
-            cause,
-        })?;
-        Self::from_toml(&text, &file)
+        let (text, file) = Self::load_text(spec)?;
+        Ok((Self::from_toml(&text, &file)?, file))
     }
 
     /// Parses and checks a scenario; `file` names it in errors.
