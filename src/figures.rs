@@ -42,7 +42,7 @@ impl ColorMode {
     }
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DrawOptions {
     pub color: ColorMode,
     pub water_particles: bool,

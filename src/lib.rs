@@ -8,6 +8,8 @@
 //! - [`solver`]: the state and one time step; [`pipeline`]: its named, timed stages.
 //! - [`scenario`]: TOML scenarios; [`simulation`]: the solver thread; [`stream`]: how
 //!   consumers receive its frames; [`output`], [`headless`]: the headless run.
+//! - [`render`], [`figures`], [`plot`]: the wgpu renderer and the paper's figures;
+//!   [`viewer`]: the live window; [`rrd`], [`vtk`]: recordings for Rerun and ParaView.
 
 pub mod analysis;
 pub mod checkpoint;
@@ -27,4 +29,5 @@ pub mod scenario;
 pub mod simulation;
 pub mod solver;
 pub mod stream;
+pub mod viewer;
 pub mod vtk;

@@ -3,6 +3,8 @@
 use clap::{Parser, Subcommand};
 use sediment_mps::headless::{self, RunOptions};
 use sediment_mps::scenario::{BUILTIN, Scenario};
+use sediment_mps::viewer::ViewOptions;
+use sediment_mps::viewer::session::SessionOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -78,6 +80,41 @@ enum Command {
         #[command(flatten)]
         flags: RunFlags,
     },
+    /// Open a window and watch the scenario run live (pan, zoom, colour modes, plots,
+    /// parameters, screenshots and Rerun recordings).
+    View {
+        /// Scenario file (TOML) or built-in name; default: the paper's case.
+        scenario: Option<String>,
+        /// Folder for screenshots and recordings.
+        #[arg(long, default_value = "captures")]
+        out: PathBuf,
+        /// Solver threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Start paused (at the initial state).
+        #[arg(long)]
+        paused: bool,
+        /// Run in real time (simulated time no faster than the clock) instead of as fast
+        /// as possible.
+        #[arg(long)]
+        realtime: bool,
+        /// Simulated seconds between the frames the window gets.
+        #[arg(long, default_value_t = 0.005, value_name = "T")]
+        frame_interval: f64,
+        /// Frames kept for scrubbing back.
+        #[arg(long, default_value_t = 400)]
+        history: usize,
+        /// Most window frames per second while the solver runs (the rest of the processor
+        /// is the solver's).
+        #[arg(long, default_value_t = 60.0, value_name = "FPS")]
+        max_fps: f64,
+        /// Close after N painted frames and print the window's and the solver's rates.
+        #[arg(long, value_name = "N")]
+        exit_after_frames: Option<u64>,
+        /// With --exit-after-frames: save a screenshot of the window as PNG first.
+        #[arg(long, value_name = "FILE", requires = "exit_after_frames")]
+        screenshot: Option<PathBuf>,
+    },
     /// Check a scenario file and print its particle counts.
     Check { scenario: Option<String> },
     /// List the built-in scenarios.
@@ -94,7 +131,7 @@ fn main() -> ExitCode {
     }
 }
 
-const DEFAULT: &str = "gotoh-fredsoe-2000";
+const DEFAULT: &str = sediment_mps::scenario::DEFAULT;
 
 /// Ctrl-C and SIGTERM set this; the solver then stops after its step, the outputs are
 /// closed and a last checkpoint is written.
@@ -187,6 +224,38 @@ fn real_main() -> anyhow::Result<()> {
                 out.display()
             );
             headless::outcome_result(end, &out)
+        }
+        Command::View {
+            scenario,
+            out,
+            threads,
+            paused,
+            realtime,
+            frame_interval,
+            history,
+            exit_after_frames,
+            screenshot,
+            max_fps,
+        } => {
+            anyhow::ensure!(
+                frame_interval.is_finite() && frame_interval > 0.0,
+                "--frame-interval must be a positive number of seconds, got {frame_interval}"
+            );
+            sediment_mps::viewer::run_window(ViewOptions {
+                scenario: scenario.unwrap_or_else(|| DEFAULT.to_string()),
+                session: SessionOptions {
+                    threads,
+                    frame_interval,
+                    history: history.max(1),
+                    start_paused: paused,
+                    realtime,
+                },
+                out,
+                exit_after_frames,
+                screenshot,
+                max_fps,
+                ..Default::default()
+            })
         }
         Command::Check { scenario } => {
             let (sc, file) = Scenario::load(scenario.as_deref().unwrap_or(DEFAULT))?;

@@ -89,6 +89,18 @@ impl RrdRecorder {
         })
     }
 
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes and closes the recording (a recording stopped before the run's end).
+    pub fn finish(self) -> anyhow::Result<()> {
+        self.rec
+            .flush_blocking()
+            .with_context(|| format!("cannot finish the recording {}", self.path.display()))
+    }
+
     fn set_time(&self, step: u64, time: f64) {
         self.rec.set_time_sequence("step", step as i64);
         self.rec.set_duration_secs("sim_time", time);

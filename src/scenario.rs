@@ -39,6 +39,9 @@ pub enum ScenarioError {
     },
 }
 
+/// The built-in scenario that commands run when none is named: the paper's case.
+pub const DEFAULT: &str = "gotoh-fredsoe-2000";
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -676,6 +679,96 @@ impl Scenario {
             output_interval: self.output.interval,
             end_time: self.time.end,
         }
+    }
+}
+
+/// What a user tries in the window without editing the scenario file; `None` keeps the
+/// file's value. The hopper is the scenario's first mixture block (its load).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tweaks {
+    pub density_solid: Option<f64>,
+    pub solid_fraction: Option<f64>,
+    /// Inner width of the hopper (m), rounded to a whole number of 2 d0 so that every
+    /// block stays on the particle lattice.
+    pub hopper_width: Option<f64>,
+    pub viscosity: Option<f64>,
+    pub d0: Option<f64>,
+}
+
+impl Scenario {
+    fn hopper(&self) -> Option<&FluidBlock> {
+        self.blocks.iter().find(|b| b.phase == BlockPhase::Mixture)
+    }
+
+    /// The hopper's inner width: the width of the first mixture block.
+    pub fn hopper_width(&self) -> Option<f64> {
+        self.hopper().map(|b| b.x[1] - b.x[0])
+    }
+
+    /// The solid fraction of the hopper's load.
+    pub fn solid_fraction(&self) -> Option<f64> {
+        self.hopper().and_then(|b| b.solid_fraction)
+    }
+
+    /// This scenario with `tweaks` applied, checked as a file is (`file` names it in errors).
+    ///
+    /// A new hopper width moves everything about the hopper's centre line: x inside the
+    /// hopper scales, x outside it shifts by the change of the half width, and edges on the
+    /// tank's side walls stay. The water beside the hopper gets narrower as it widens; the
+    /// hopper walls, its gate and the probes move with its edges.
+    pub fn with_tweaks(&self, tweaks: &Tweaks, file: &str) -> Result<Scenario, ScenarioError> {
+        let mut s = self.clone();
+        let bad = |field: &str, problem: &str| ScenarioError::Invalid {
+            file: file.to_string(),
+            field: field.to_string(),
+            problem: problem.to_string(),
+        };
+        if let Some(v) = tweaks.density_solid {
+            s.physics.density_solid = v;
+        }
+        if let Some(v) = tweaks.viscosity {
+            s.physics.viscosity = v;
+        }
+        if let Some(v) = tweaks.d0 {
+            s.physics.d0 = v;
+        }
+        let hopper = s.blocks.iter().position(|b| b.phase == BlockPhase::Mixture);
+        if let Some(f) = tweaks.solid_fraction {
+            let k = hopper
+                .ok_or_else(|| bad("blocks", "no mixture block to set the solid fraction of"))?;
+            s.blocks[k].solid_fraction = Some(f);
+        }
+        if let Some(w) = tweaks.hopper_width {
+            let k = hopper.ok_or_else(|| bad("blocks", "no mixture block (hopper) to resize"))?;
+            let d0 = s.physics.d0;
+            let [x0, x1] = s.blocks[k].x;
+            let (centre, half) = (0.5 * (x0 + x1), 0.5 * (x1 - x0));
+            let new_half = (w / (2.0 * d0)).round().max(1.0) * d0;
+            let (tank_w, eps) = (s.tank.width, 1e-9);
+            let map = |x: f64| {
+                if x <= eps || x >= tank_w - eps {
+                    x
+                } else if (x - centre).abs() <= half + eps {
+                    centre + (x - centre) * new_half / half
+                } else {
+                    x + (x - centre).signum() * (new_half - half)
+                }
+            };
+            for b in &mut s.blocks {
+                b.x = b.x.map(map);
+            }
+            for b in &mut s.walls {
+                b.x = b.x.map(map);
+            }
+            for b in &mut s.gates {
+                b.x = b.x.map(map);
+            }
+            for p in &mut s.probes {
+                p.x = map(p.x).clamp(0.0, tank_w);
+            }
+        }
+        s.validate(file)?;
+        Ok(s)
     }
 }
 

@@ -7,10 +7,102 @@ use crate::scenario::{Probe, Setup};
 use crate::solver::{Solver, State};
 use crate::stream::{Broadcaster, Frame, Message, Outcome, ProbeSample, RunEnd};
 use glam::DVec2;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+/// How a driver (the window) steers a running simulation from another thread: stop,
+/// pause, single steps, real-time pacing, probes added on the fly. The solver reads it
+/// between steps, so a step is never cut short and results do not depend on it (a paced
+/// or paused run computes exactly what an unpaced one does).
+#[derive(Default)]
+pub struct RunControl {
+    pub stop: AtomicBool,
+    state: Mutex<ControlState>,
+    changed: Condvar,
+}
+
+#[derive(Default)]
+struct ControlState {
+    paused: bool,
+    single_steps: u32,
+    realtime: bool,
+    new_probes: Vec<Probe>,
+}
+
+/// What the solver does next, as [`RunControl::next_turn`] decides.
+enum Turn {
+    Step { single: bool },
+    Stop,
+}
+
+impl RunControl {
+    pub fn new() -> Self {
+        Self::default()
+    }
+    pub fn request_stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+        self.changed.notify_all();
+    }
+    pub fn set_paused(&self, paused: bool) {
+        self.state.lock().unwrap().paused = paused;
+        self.changed.notify_all();
+    }
+    pub fn is_paused(&self) -> bool {
+        self.state.lock().unwrap().paused
+    }
+    /// While paused: advance by one step (and publish a frame after it).
+    pub fn step_once(&self) {
+        self.state.lock().unwrap().single_steps += 1;
+        self.changed.notify_all();
+    }
+    /// Real time: simulated time advances no faster than the wall clock.
+    pub fn set_realtime(&self, realtime: bool) {
+        self.state.lock().unwrap().realtime = realtime;
+        self.changed.notify_all();
+    }
+    /// A probe the solver adds before its next frame.
+    pub fn add_probe(&self, probe: Probe) {
+        self.state.lock().unwrap().new_probes.push(probe);
+    }
+    fn take_probes(&self) -> Vec<Probe> {
+        std::mem::take(&mut self.state.lock().unwrap().new_probes)
+    }
+
+    /// Waits while paused or ahead of the wall clock. `pace` anchors real time: (wall
+    /// clock, simulated time) when pacing began; reset after a pause.
+    fn next_turn(&self, sim_time: f64, pace: &mut Option<(Instant, f64)>) -> Turn {
+        let mut st = self.state.lock().unwrap();
+        loop {
+            if self.stop.load(Ordering::Relaxed) {
+                return Turn::Stop;
+            }
+            if st.paused {
+                *pace = None;
+                if st.single_steps > 0 {
+                    st.single_steps -= 1;
+                    return Turn::Step { single: true };
+                }
+                st = self.changed.wait(st).unwrap();
+                continue;
+            }
+            st.single_steps = 0;
+            if !st.realtime {
+                *pace = None;
+                return Turn::Step { single: false };
+            }
+            let (wall0, sim0) = *pace.get_or_insert((Instant::now(), sim_time));
+            let ahead = (sim_time - sim0) - wall0.elapsed().as_secs_f64();
+            if ahead <= 0.0 {
+                return Turn::Step { single: false };
+            }
+            // Sleep in short slices so that pause, stop and speed changes act at once.
+            let slice = Duration::from_secs_f64(ahead.min(0.05));
+            st = self.changed.wait_timeout(st, slice).unwrap().0;
+        }
+    }
+}
 
 /// A snapshot of `state` with the probe readings.
 pub fn make_frame(solver: &Solver, state: &State, probes: &[Probe]) -> Frame {
@@ -67,6 +159,22 @@ impl Simulation {
     /// Runs to the end time (or until `stop` is set), publishing into `out`. Frames come at
     /// t_start + k · interval: the first step that reaches each such time publishes one.
     pub fn run(&mut self, out: &mut Broadcaster, stop: &AtomicBool) -> Arc<RunEnd> {
+        self.run_inner(out, stop, None)
+    }
+
+    /// [`Simulation::run`], steered by `control` (pause, single steps, pacing, new probes).
+    pub fn run_controlled(&mut self, out: &mut Broadcaster, control: &RunControl) -> Arc<RunEnd> {
+        self.run_inner(out, &control.stop, Some(control))
+    }
+
+    fn run_inner(
+        &mut self,
+        out: &mut Broadcaster,
+        stop: &AtomicBool,
+        control: Option<&RunControl>,
+    ) -> Arc<RunEnd> {
+        let mut pace = None;
+        let mut force_frame = false;
         let started = Instant::now();
         let t0 = self.time_origin;
         let interval = self.output_interval;
@@ -79,6 +187,15 @@ impl Simulation {
         let ck_every = self.checkpoints.as_ref().and_then(|c| c.every);
         let mut next_ck = ck_every.map(|e| ((self.state.time - t0) / e + 1e-6).floor() as u64 + 1);
         let outcome = loop {
+            if let Some(c) = control {
+                self.probes.extend(c.take_probes());
+            }
+            if force_frame && self.state.time < t0 + next_mark as f64 * interval - slack {
+                // A single step from the window shows its result at once.
+                self.publish_frame(out);
+                frame_step = Some(self.state.step);
+            }
+            force_frame = false;
             if self.state.time >= t0 + next_mark as f64 * interval - slack {
                 self.publish_frame(out);
                 frame_step = Some(self.state.step);
@@ -112,6 +229,12 @@ impl Simulation {
                 }
                 while self.state.time >= t0 + *k as f64 * every - 1e-6 * every {
                     *k += 1;
+                }
+            }
+            if let Some(c) = control {
+                match c.next_turn(self.state.time, &mut pace) {
+                    Turn::Stop => continue,
+                    Turn::Step { single } => force_frame = single,
                 }
             }
             let before = self.state.clone();
@@ -179,16 +302,37 @@ impl Simulation {
 
     /// Runs on a thread of its own ("the solver thread"); the handle gives the simulation back.
     pub fn spawn(
-        mut self,
-        mut out: Broadcaster,
+        self,
+        out: Broadcaster,
         stop: Arc<AtomicBool>,
         threads: Option<usize>,
+    ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
+        self.spawn_with(out, threads, move |sim, out| sim.run(out, &stop))
+    }
+
+    /// [`Simulation::spawn`], steered by `control`.
+    pub fn spawn_controlled(
+        self,
+        out: Broadcaster,
+        control: Arc<RunControl>,
+        threads: Option<usize>,
+    ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
+        self.spawn_with(out, threads, move |sim, out| {
+            sim.run_controlled(out, &control)
+        })
+    }
+
+    fn spawn_with(
+        mut self,
+        mut out: Broadcaster,
+        threads: Option<usize>,
+        run: impl FnOnce(&mut Simulation, &mut Broadcaster) -> Arc<RunEnd> + Send + 'static,
     ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
         std::thread::Builder::new()
             .name("solver".into())
             .spawn(move || {
                 let go = || {
-                    let end = self.run(&mut out, &stop);
+                    let end = run(&mut self, &mut out);
                     (self, end)
                 };
                 // The loop itself runs on a worker of the pool, so that its parallel loops

@@ -80,6 +80,14 @@ struct Globals {
     _pad: [f32; 2],
 }
 
+/// A scene's vertex buffers on the GPU, with their vertex (or instance) counts.
+pub struct PreparedScene {
+    under: Option<(wgpu::Buffer, u32)>,
+    discs: Option<(wgpu::Buffer, u32)>,
+    over: Option<(wgpu::Buffer, u32)>,
+    text: Option<(wgpu::Buffer, u32)>,
+}
+
 pub struct Renderer {
     disc_pipeline: wgpu::RenderPipeline,
     flat_pipeline: wgpu::RenderPipeline,
@@ -233,34 +241,87 @@ impl Renderer {
         self.atlas.width(text, size)
     }
 
-    /// Draws `scene` into `target` (cleared to the scene's background first).
-    pub fn render(&self, gpu: &Gpu, target: &wgpu::TextureView, scene: &Scene) {
-        let device = &gpu.device;
-        gpu.queue.write_buffer(
+    /// Uploads `scene`'s vertices and its viewport: the first half of drawing it, done
+    /// before a render pass begins (egui's `prepare`, or [`Renderer::render`]).
+    pub fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> PreparedScene {
+        queue.write_buffer(
             &self.globals,
             0,
             bytemuck::bytes_of(&Globals {
-                viewport: [scene.width as f32, scene.height as f32],
+                viewport: [scene.width.max(1) as f32, scene.height.max(1) as f32],
                 _pad: [0.0; 2],
             }),
         );
-        let buffer = |label: &str, bytes: &[u8]| {
+        let buffer = |label: &str, bytes: &[u8], count: usize| {
             (!bytes.is_empty()).then(|| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                let buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(label),
                     contents: bytes,
                     usage: wgpu::BufferUsages::VERTEX,
-                })
+                });
+                (buf, count as u32)
             })
         };
-        let under = buffer("under", bytemuck::cast_slice(&scene.under));
-        let discs = buffer("discs", bytemuck::cast_slice(&scene.discs));
-        let over = buffer("over", bytemuck::cast_slice(&scene.over));
         let text_vertices = self.atlas.layout(&scene.texts);
-        let text = buffer("text", bytemuck::cast_slice(&text_vertices));
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("scene"),
-        });
+        PreparedScene {
+            under: buffer(
+                "under",
+                bytemuck::cast_slice(&scene.under),
+                scene.under.len(),
+            ),
+            discs: buffer(
+                "discs",
+                bytemuck::cast_slice(&scene.discs),
+                scene.discs.len(),
+            ),
+            over: buffer("over", bytemuck::cast_slice(&scene.over), scene.over.len()),
+            text: buffer(
+                "text",
+                bytemuck::cast_slice(&text_vertices),
+                text_vertices.len(),
+            ),
+        }
+    }
+
+    /// Records the draws of a prepared scene into an open render pass whose viewport is
+    /// the scene's rectangle (the second half: egui's `paint`, or [`Renderer::render`]).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedScene) {
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        if let Some((buf, n)) = &prepared.under {
+            pass.set_pipeline(&self.flat_pipeline);
+            pass.set_vertex_buffer(0, buf.slice(..));
+            pass.draw(0..*n, 0..1);
+        }
+        if let Some((buf, n)) = &prepared.discs {
+            pass.set_pipeline(&self.disc_pipeline);
+            pass.set_vertex_buffer(0, buf.slice(..));
+            pass.draw(0..6, 0..*n);
+        }
+        if let Some((buf, n)) = &prepared.over {
+            pass.set_pipeline(&self.flat_pipeline);
+            pass.set_vertex_buffer(0, buf.slice(..));
+            pass.draw(0..*n, 0..1);
+        }
+        if let Some((buf, n)) = &prepared.text {
+            pass.set_pipeline(&self.text_pipeline);
+            pass.set_vertex_buffer(0, buf.slice(..));
+            pass.draw(0..*n, 0..1);
+        }
+    }
+
+    /// Draws `scene` into `target` (cleared to the scene's background first).
+    pub fn render(&self, gpu: &Gpu, target: &wgpu::TextureView, scene: &Scene) {
+        let prepared = self.prepare(&gpu.device, &gpu.queue, scene);
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("scene"),
+            });
         {
             let [r, g, b, a] = scene.background.map(f64::from);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -279,27 +340,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            if let Some(buf) = &under {
-                pass.set_pipeline(&self.flat_pipeline);
-                pass.set_vertex_buffer(0, buf.slice(..));
-                pass.draw(0..scene.under.len() as u32, 0..1);
-            }
-            if let Some(buf) = &discs {
-                pass.set_pipeline(&self.disc_pipeline);
-                pass.set_vertex_buffer(0, buf.slice(..));
-                pass.draw(0..6, 0..scene.discs.len() as u32);
-            }
-            if let Some(buf) = &over {
-                pass.set_pipeline(&self.flat_pipeline);
-                pass.set_vertex_buffer(0, buf.slice(..));
-                pass.draw(0..scene.over.len() as u32, 0..1);
-            }
-            if let Some(buf) = &text {
-                pass.set_pipeline(&self.text_pipeline);
-                pass.set_vertex_buffer(0, buf.slice(..));
-                pass.draw(0..text_vertices.len() as u32, 0..1);
-            }
+            self.draw(&mut pass, &prepared);
         }
         gpu.queue.submit([encoder.finish()]);
     }

@@ -1,0 +1,970 @@
+//! The live desktop viewer (`sediment-mps view`): an eframe window in which the dump runs.
+//!
+//! The solver runs on its own thread ([`session::Session`]) and feeds the window through
+//! the solver stream like every other consumer; the window never blocks it (the feed's
+//! thread takes each message at once) and it never blocks the window (the window only
+//! reads the feed's newest frame). The particle view is drawn by the shared
+//! [`crate::render::Renderer`] inside egui, through an egui-wgpu paint callback.
+
+pub mod paint;
+pub mod session;
+
+use crate::figures::{ColorMode, DrawOptions, PanelView, draw_panel};
+use crate::render::scene::Scene;
+use crate::scenario::{Probe, Scenario, Tweaks};
+use crate::stream::Outcome;
+use eframe::egui;
+use eframe::egui_wgpu;
+use glam::DVec2;
+use session::{Session, SessionOptions, ViewFrame};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// What `sediment-mps view` was asked for.
+#[derive(Clone, Debug)]
+pub struct ViewOptions {
+    /// Scenario file or built-in name.
+    pub scenario: String,
+    pub session: SessionOptions,
+    /// Where screenshots and recordings go.
+    pub out: PathBuf,
+    /// Close the window after this many painted frames (for scripts and tests).
+    pub exit_after_frames: Option<u64>,
+    /// Save a screenshot of the window here before closing (with `exit_after_frames`).
+    pub screenshot: Option<PathBuf>,
+    /// Show the solver's and the window's rates in the status bar (off for snapshot tests,
+    /// whose pictures must not change with the machine's speed).
+    pub show_rates: bool,
+    /// Window size in points.
+    pub size: [f32; 2],
+    /// Most paints per second while the solver runs.
+    pub max_fps: f64,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        Self {
+            scenario: crate::scenario::DEFAULT.to_string(),
+            session: SessionOptions::default(),
+            out: PathBuf::from("captures"),
+            exit_after_frames: None,
+            screenshot: None,
+            show_rates: true,
+            size: [1280.0, 720.0],
+            max_fps: 60.0,
+        }
+    }
+}
+
+/// Opens the window and runs until it is closed.
+pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
+    // Load before opening a window, so that a bad file is a plain error on the terminal.
+    let (scenario, file) = Scenario::load(&opts.scenario)?;
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title(format!("sediment-mps — {}", scenario.name))
+            .with_inner_size(opts.size),
+        renderer: eframe::Renderer::Wgpu,
+        // Dithering costs a noise term per pixel and buys nothing without gradients.
+        dithering: false,
+        ..Default::default()
+    };
+    let failure: Arc<Mutex<Option<anyhow::Error>>> = Arc::default();
+    let fail = failure.clone();
+    eframe::run_native(
+        "sediment-mps",
+        native,
+        Box::new(move |cc| {
+            ViewerApp::new(cc, opts, scenario, file)
+                .map(|app| Box::new(app) as Box<dyn eframe::App>)
+                .map_err(|e| {
+                    let msg = format!("{e:#}");
+                    *fail.lock().unwrap() = Some(e);
+                    msg.into()
+                })
+        }),
+    )
+    .map_err(|e| match failure.lock().unwrap().take() {
+        Some(inner) => inner,
+        None => anyhow::anyhow!(
+            "cannot open the window: {e}. A window needs a display (DISPLAY or WAYLAND_DISPLAY; \
+             `Xvfb :99 & export DISPLAY=:99` gives a virtual one) and a graphics adapter \
+             (without a GPU: `apt-get install mesa-vulkan-drivers`)"
+        ),
+    })?;
+    Ok(())
+}
+
+/// Where the view looks: the world point at the centre of the panel and the zoom.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub centre: DVec2,
+    /// Physical pixels per metre.
+    pub scale: f64,
+}
+
+/// Pixel margins of the panel inside the view, room for the time and the axes' ticks.
+const MARGIN: [f32; 4] = [56.0, 44.0, 14.0, 34.0]; // left, top, right, bottom
+
+impl Camera {
+    /// The whole tank in a view of `size` physical pixels.
+    pub fn fit(scenario: &Scenario, size: [f32; 2]) -> Camera {
+        let (w, h) = (
+            scenario.tank.width + 0.1,
+            scenario.tank.height.min(0.5) + 0.06,
+        );
+        let avail = [
+            (size[0] - MARGIN[0] - MARGIN[2]).max(10.0),
+            (size[1] - MARGIN[1] - MARGIN[3]).max(10.0),
+        ];
+        Camera {
+            centre: DVec2::new(0.5 * scenario.tank.width, 0.5 * h - 0.05),
+            scale: (avail[0] as f64 / w).min(avail[1] as f64 / h),
+        }
+    }
+
+    /// The panel for a view of `size` physical pixels.
+    pub fn panel(&self, size: [f32; 2]) -> PanelView {
+        let w = ((size[0] - MARGIN[0] - MARGIN[2]).max(10.0)) as f64 / self.scale;
+        let h = ((size[1] - MARGIN[1] - MARGIN[3]).max(10.0)) as f64 / self.scale;
+        PanelView {
+            world_min: self.centre - DVec2::new(0.5 * w, 0.5 * h),
+            world_max: self.centre + DVec2::new(0.5 * w, 0.5 * h),
+            origin: [MARGIN[0], MARGIN[1]],
+            scale: self.scale as f32,
+        }
+    }
+
+    /// The world point under a pixel of the view.
+    pub fn world(&self, size: [f32; 2], px: [f32; 2]) -> DVec2 {
+        let p = self.panel(size);
+        DVec2::new(
+            p.world_min.x + ((px[0] - p.origin[0]) / p.scale) as f64,
+            p.world_max.y - ((px[1] - p.origin[1]) / p.scale) as f64,
+        )
+    }
+}
+
+/// How fast the solver runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Speed {
+    Fastest,
+    RealTime,
+}
+
+/// The parameters of the side panel, as edited (applied on restart).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameters {
+    pub scenario: String,
+    pub density_solid: f64,
+    pub solid_fraction: Option<f64>,
+    /// Inner hopper width (m).
+    pub hopper_width: Option<f64>,
+    pub viscosity: f64,
+    pub d0: f64,
+}
+
+impl Parameters {
+    fn of(spec: &str, s: &Scenario) -> Self {
+        Self {
+            scenario: spec.to_string(),
+            density_solid: s.physics.density_solid,
+            solid_fraction: s.solid_fraction(),
+            hopper_width: s.hopper_width(),
+            viscosity: s.physics.viscosity,
+            d0: s.physics.d0,
+        }
+    }
+}
+
+/// The viewer's state; `eframe::App` draws it. Public fields are what tests look at.
+pub struct ViewerApp {
+    pub opts: ViewOptions,
+    pub session: Session,
+    /// The scenario as loaded from its file (tweaks are applied to this).
+    base: Scenario,
+    pub params: Parameters,
+    pub draw: DrawOptions,
+    pub camera: Option<Camera>,
+    pub speed: Speed,
+    /// Frames back from the newest (0: live).
+    pub scrub_back: usize,
+    /// Probes the user added by clicking; kept over restarts.
+    pub added_probes: Vec<Probe>,
+    /// A plain-words message for the user (an error, or where a file went).
+    pub message: Option<(bool, String)>,
+    pub painted_frames: u64,
+    started: Instant,
+    fps: f64,
+    fps_mark: (Instant, u64),
+    screenshot_pending: bool,
+    saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
+    recording: Option<PathBuf>,
+    closing: bool,
+    first_paint: Option<Instant>,
+    scene_cache: Option<(SceneKey, Arc<Scene>)>,
+    /// The graphics adapter, backend and surface format, for the report.
+    pub adapter: String,
+}
+
+impl ViewerApp {
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        opts: ViewOptions,
+        scenario: Scenario,
+        file: String,
+    ) -> anyhow::Result<Self> {
+        let rs = cc.wgpu_render_state.as_ref().ok_or_else(|| {
+            anyhow::anyhow!("the window has no wgpu renderer (eframe was started without wgpu)")
+        })?;
+        paint::install(rs);
+        let info = rs.adapter.get_info();
+        let adapter = format!("{} ({:?}, {:?})", info.name, info.backend, rs.target_format);
+        let params = Parameters::of(&opts.scenario, &scenario);
+        let session = Self::start_session(&cc.egui_ctx, &opts, scenario.clone(), file);
+        let draw = DrawOptions {
+            d0: scenario.physics.d0,
+            tank_width: scenario.tank.width,
+            vector_spacing: 2.0 * scenario.physics.d0,
+            eddies: true,
+            ..DrawOptions::default()
+        };
+        let speed = if opts.session.realtime {
+            Speed::RealTime
+        } else {
+            Speed::Fastest
+        };
+        Ok(Self {
+            opts,
+            session,
+            base: scenario,
+            params,
+            draw,
+            camera: None,
+            speed,
+            scrub_back: 0,
+            added_probes: Vec::new(),
+            message: None,
+            painted_frames: 0,
+            started: Instant::now(),
+            fps: 0.0,
+            fps_mark: (Instant::now(), 0),
+            screenshot_pending: false,
+            saved: Arc::default(),
+            recording: None,
+            closing: false,
+            first_paint: None,
+            adapter,
+            scene_cache: None,
+        })
+    }
+
+    fn start_session(
+        ctx: &egui::Context,
+        opts: &ViewOptions,
+        scenario: Scenario,
+        file: String,
+    ) -> Session {
+        let ctx = ctx.clone();
+        Session::start(
+            scenario,
+            file,
+            &opts.session,
+            Box::new(move || ctx.request_repaint()),
+        )
+    }
+
+    /// Restarts the solver with the side panel's parameters (and the scenario file there).
+    pub fn restart(&mut self, ctx: &egui::Context) {
+        match self.build_scenario() {
+            Ok((scenario, file)) => {
+                self.stop_recording();
+                let _ = self.session.shutdown();
+                let mut opts = self.opts.session.clone();
+                opts.start_paused = self.session.control.is_paused();
+                opts.realtime = self.speed == Speed::RealTime;
+                self.draw.d0 = scenario.physics.d0;
+                self.draw.vector_spacing = 2.0 * scenario.physics.d0;
+                self.draw.tank_width = scenario.tank.width;
+                self.session = Session::start(scenario, file, &opts, {
+                    let ctx = ctx.clone();
+                    Box::new(move || ctx.request_repaint())
+                });
+                self.scrub_back = 0;
+                self.message = None;
+            }
+            Err(e) => self.message = Some((true, format!("{e:#}"))),
+        }
+    }
+
+    fn build_scenario(&mut self) -> anyhow::Result<(Scenario, String)> {
+        let p = self.params.clone();
+        if p.scenario != self.opts.scenario {
+            let (s, _) = Scenario::load(&p.scenario)?;
+            self.base = s;
+            self.opts.scenario = p.scenario.clone();
+            self.params = Parameters::of(&p.scenario, &self.base);
+            self.camera = None;
+            self.added_probes.clear();
+        }
+        let file = format!("{} (with the window's parameters)", self.opts.scenario);
+        let base = &self.base;
+        let changed = |new: f64, old: f64| (new != old).then_some(new);
+        let tweaks = Tweaks {
+            density_solid: changed(self.params.density_solid, base.physics.density_solid),
+            solid_fraction: self
+                .params
+                .solid_fraction
+                .zip(base.solid_fraction())
+                .and_then(|(n, o)| changed(n, o)),
+            hopper_width: self
+                .params
+                .hopper_width
+                .zip(base.hopper_width())
+                .and_then(|(n, o)| changed(n, o)),
+            viscosity: changed(self.params.viscosity, base.physics.viscosity),
+            d0: changed(self.params.d0, base.physics.d0),
+        };
+        let mut s = base.with_tweaks(&tweaks, &file)?;
+        for p in &self.added_probes {
+            if !s.probes.iter().any(|q| q.name == p.name) {
+                s.probes.push(p.clone());
+            }
+        }
+        s.validate(&file)?;
+        Ok((s, file))
+    }
+
+    pub fn set_paused(&mut self, paused: bool) {
+        self.session.control.set_paused(paused);
+    }
+
+    pub fn set_speed(&mut self, speed: Speed) {
+        self.speed = speed;
+        self.session.control.set_realtime(speed == Speed::RealTime);
+    }
+
+    /// Adds a probe at a world point: the solver samples it from its next frame on.
+    pub fn add_probe(&mut self, at: DVec2) {
+        let n = (1..)
+            .map(|k| format!("P{k}"))
+            .find(|n| {
+                !self.session.scenario.probes.iter().any(|p| &p.name == n)
+                    && !self.added_probes.iter().any(|p| &p.name == n)
+            })
+            .expect("a free probe name");
+        let probe = Probe {
+            name: n.clone(),
+            x: at.x,
+            y: at.y,
+        };
+        self.session.control.add_probe(probe.clone());
+        self.added_probes.push(probe);
+        self.message = Some((
+            false,
+            format!(
+                "probe {n} at x = {:.1} cm, y = {:.1} cm",
+                at.x * 100.0,
+                at.y * 100.0
+            ),
+        ));
+    }
+
+    /// The frame on show: the newest, or one scrubbed back to.
+    pub fn shown_frame(&self) -> Option<ViewFrame> {
+        let d = self.session.feed.data.lock().unwrap();
+        let n = d.frames.len();
+        if n == 0 {
+            return None;
+        }
+        d.frames.get(n - 1 - self.scrub_back.min(n - 1)).cloned()
+    }
+
+    fn toggle_recording(&mut self) {
+        if self.recording.is_some() {
+            self.stop_recording();
+            return;
+        }
+        let path = self
+            .opts
+            .out
+            .join(format!("recording-{}.rrd", stamp(self.started.elapsed())));
+        let result = std::fs::create_dir_all(&self.opts.out)
+            .map_err(anyhow::Error::from)
+            .and_then(|_| self.session.feed.start_recording(&path));
+        match result {
+            Ok(()) => {
+                self.message = Some((false, format!("recording into {}", path.display())));
+                self.recording = Some(path);
+            }
+            Err(e) => self.message = Some((true, format!("cannot record: {e:#}"))),
+        }
+    }
+
+    fn stop_recording(&mut self) {
+        if self.recording.take().is_some() {
+            self.message = Some(match self.session.feed.stop_recording() {
+                Ok(Some(p)) => (false, format!("recording saved: {}", p.display())),
+                Ok(None) => (false, "the recording had already ended with the run".into()),
+                Err(e) => (true, format!("the recording failed: {e:#}")),
+            });
+        }
+    }
+
+    /// Asks egui for a screenshot of the window; it is saved as PNG when it arrives.
+    pub fn request_screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
+        let saved = self.saved.clone();
+        let repaint = ctx.clone();
+        self.screenshot_pending = true;
+        ctx.request_screenshot(move |image| {
+            let result = save_color_image(&image, &path).map(|_| path);
+            *saved.lock().unwrap() = Some(result.map_err(|e| format!("{e:#}")));
+            repaint.request_repaint();
+        });
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let paused = self.session.control.is_paused();
+            if ui.button(if paused { "Play" } else { "Pause" }).clicked() {
+                self.set_paused(!paused);
+            }
+            if ui
+                .add_enabled(paused, egui::Button::new("Step"))
+                .on_hover_text("one solver step (while paused)")
+                .clicked()
+            {
+                self.scrub_back = 0;
+                self.session.control.step_once();
+            }
+            if ui.button("Restart").clicked() {
+                self.restart(ui.ctx());
+            }
+            let mut speed = self.speed;
+            egui::ComboBox::from_label("run speed")
+                .selected_text(match speed {
+                    Speed::Fastest => "as fast as possible",
+                    Speed::RealTime => "real time",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut speed, Speed::Fastest, "as fast as possible");
+                    ui.selectable_value(&mut speed, Speed::RealTime, "real time");
+                });
+            if speed != self.speed {
+                self.set_speed(speed);
+            }
+            ui.separator();
+            if ui.button("Screenshot").clicked() {
+                let path = self
+                    .opts
+                    .out
+                    .join(format!("screenshot-{}.png", stamp(self.started.elapsed())));
+                self.request_screenshot(ui.ctx(), path);
+            }
+            let rec = if self.recording.is_some() {
+                "Stop recording"
+            } else {
+                "Record .rrd"
+            };
+            if ui.button(rec).clicked() {
+                self.toggle_recording();
+            }
+            ui.separator();
+            ui.label(self.status_text());
+        });
+    }
+
+    fn status_text(&self) -> String {
+        let d = self.session.feed.data.lock().unwrap();
+        let mut s = match d.newest() {
+            Some(v) => format!(
+                "t = {:.3} s, step {}, {} particles",
+                v.frame.time, v.frame.step, self.session.particles
+            ),
+            None => format!("starting, {} particles", self.session.particles),
+        };
+        if self.opts.show_rates {
+            s += &format!(
+                " · solver {:.0} steps/s · window {:.0} fps",
+                d.steps_per_second, self.fps
+            );
+        }
+        s
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            ui.heading("Scenario");
+            ui.horizontal(|ui| {
+                ui.label("file");
+                ui.text_edit_singleline(&mut self.params.scenario)
+                    .on_hover_text("a scenario file (TOML) or a built-in name");
+            });
+            egui::Grid::new("parameters").num_columns(2).show(ui, |ui| {
+                let l = ui.label("sediment density");
+                ui.add(
+                    egui::DragValue::new(&mut self.params.density_solid)
+                        .range(1001.0..=20000.0)
+                        .speed(10.0)
+                        .suffix(" kg/m³"),
+                )
+                .labelled_by(l.id);
+                ui.end_row();
+                if let Some(f) = self.params.solid_fraction.as_mut() {
+                    let l = ui.label("solid fraction");
+                    ui.add(egui::DragValue::new(f).range(0.0..=1.0).speed(0.005))
+                        .labelled_by(l.id);
+                    ui.end_row();
+                }
+                if let Some(w) = self.params.hopper_width.as_mut() {
+                    let l = ui.label("hopper width");
+                    let mut cm = *w * 100.0;
+                    let step = 200.0 * self.params.d0;
+                    if ui
+                        .add(
+                            egui::DragValue::new(&mut cm)
+                                .range(step..=100.0)
+                                .speed(step)
+                                .suffix(" cm"),
+                        )
+                        .labelled_by(l.id)
+                        .changed()
+                    {
+                        *w = (cm / step).round() * step / 100.0;
+                    }
+                    ui.end_row();
+                }
+                let l = ui.label("viscosity ν");
+                let mut nu = self.params.viscosity * 1e6;
+                if ui
+                    .add(
+                        egui::DragValue::new(&mut nu)
+                            .range(0.0..=1000.0)
+                            .speed(0.05)
+                            .suffix(" mm²/s"),
+                    )
+                    .labelled_by(l.id)
+                    .changed()
+                {
+                    self.params.viscosity = nu * 1e-6;
+                }
+                ui.end_row();
+                let l = ui.label("particle size d0");
+                let base_d0 = self.base.physics.d0;
+                egui::ComboBox::from_id_salt("d0")
+                    .selected_text(format!("{:.2} cm", self.params.d0 * 100.0))
+                    .show_ui(ui, |ui| {
+                        for f in [0.5, 1.0, 2.0] {
+                            let v = base_d0 * f;
+                            ui.selectable_value(
+                                &mut self.params.d0,
+                                v,
+                                format!("{:.2} cm", v * 100.0),
+                            );
+                        }
+                    })
+                    .response
+                    .labelled_by(l.id);
+                ui.end_row();
+            });
+            if ui.button("Apply and restart").clicked() {
+                self.restart(ui.ctx());
+            }
+            ui.separator();
+            ui.heading("View");
+            ui.horizontal_wrapped(|ui| {
+                for mode in ColorMode::ALL {
+                    ui.radio_value(&mut self.draw.color, mode, mode_name(mode));
+                }
+            });
+            ui.checkbox(&mut self.draw.vectors, "velocity vectors");
+            ui.checkbox(&mut self.draw.surface, "water surface");
+            ui.checkbox(&mut self.draw.eddies, "eddies");
+            ui.checkbox(&mut self.draw.water_particles, "water particles");
+            if ui.button("Fit the tank").clicked() {
+                self.camera = None;
+            }
+            ui.label("Drag to pan, scroll to zoom, click to add a probe.");
+            ui.separator();
+            self.plots(ui);
+        });
+    }
+
+    fn plots(&self, ui: &mut egui::Ui) {
+        use egui_plot::{Legend, Line, Plot};
+        let series = self.session.feed.data.lock().unwrap().series.clone();
+        ui.label("Concentration at the probes (eq. 22)");
+        // Plots without a background, for the same reason as the panels.
+        Plot::new("probes")
+            .show_background(false)
+            .height(150.0)
+            .legend(Legend::default())
+            .include_y(0.0)
+            .include_y(1.0)
+            .x_axis_label("t (s)")
+            .show(ui, |p| {
+                for (name, pts) in &series.probes {
+                    p.line(Line::new(name.clone(), thin(pts)));
+                }
+            });
+        for (title, pts, unit) in [
+            ("v_max", &series.v_max, "m/s"),
+            ("Δt", &series.dt, "ms"),
+            ("PPE iterations", &series.ppe_iterations, ""),
+        ] {
+            ui.label(format!("{title} {unit}"));
+            Plot::new(title)
+                .show_background(false)
+                .height(80.0)
+                .include_y(0.0)
+                .show(ui, |p| p.line(Line::new(title, thin(pts))));
+        }
+    }
+
+    fn bottom_bar(&mut self, ui: &mut egui::Ui) {
+        let n = self.session.feed.data.lock().unwrap().frames.len();
+        ui.horizontal(|ui| {
+            let mut live = self.scrub_back == 0;
+            if ui.checkbox(&mut live, "live").changed() && live {
+                self.scrub_back = 0;
+            }
+            let max = n.saturating_sub(1);
+            let mut index = max - self.scrub_back.min(max);
+            ui.spacing_mut().slider_width = (ui.available_width() - 160.0).max(100.0);
+            if ui
+                .add(egui::Slider::new(&mut index, 0..=max).text("frame (history)"))
+                .changed()
+            {
+                self.scrub_back = max - index;
+            }
+        });
+    }
+
+    fn particle_view(&mut self, ui: &mut egui::Ui) {
+        let (rect, response) =
+            ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        let size = [rect.width() * ppp, rect.height() * ppp];
+        let camera = self
+            .camera
+            .get_or_insert_with(|| Camera::fit(&self.session.scenario, size));
+        if response.dragged() {
+            let d = response.drag_delta() * ppp;
+            camera.centre -= DVec2::new(d.x as f64, -d.y as f64) / camera.scale;
+        }
+        if response.hovered() {
+            let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            let factor = zoom as f64 * (scroll as f64 / 400.0).exp();
+            if factor != 1.0
+                && let Some(pos) = response.hover_pos()
+            {
+                // Zoom about the pointer: the world point under it stays put.
+                let px = [(pos.x - rect.left()) * ppp, (pos.y - rect.top()) * ppp];
+                let before = camera.world(size, px);
+                camera.scale = (camera.scale * factor).clamp(50.0, 50_000.0);
+                let after = camera.world(size, px);
+                camera.centre += before - after;
+            }
+        }
+        let camera = *camera;
+        if response.clicked()
+            && let Some(pos) = response.interact_pointer_pos()
+        {
+            let px = [(pos.x - rect.left()) * ppp, (pos.y - rect.top()) * ppp];
+            self.add_probe(camera.world(size, px));
+        }
+        let shown = self.shown_frame();
+        let (max_speed, names) = {
+            let d = self.session.feed.data.lock().unwrap();
+            let names: Vec<String> = shown
+                .iter()
+                .flat_map(|v| &v.eddies)
+                .map(|t| d.eddy_name(t.id).unwrap_or_default())
+                .collect();
+            (d.max_speed, names)
+        };
+        let mut draw = self.draw.clone();
+        draw.reference_speed = max_speed.max(0.05);
+        // The scene is rebuilt only when something it shows changed; most paints of a
+        // running view show the same frame again.
+        let key = SceneKey {
+            frame: shown
+                .as_ref()
+                .map(|v| (v.frame.step, v.frame.time, v.frame.probes.len())),
+            draw: draw.clone(),
+            camera,
+            size,
+            names: names.clone(),
+        };
+        let scene = match &self.scene_cache {
+            Some((k, scene)) if *k == key => scene.clone(),
+            _ => {
+                let scene = Arc::new(build_scene(shown.as_ref(), &names, &draw, camera, size));
+                self.scene_cache = Some((key, scene.clone()));
+                scene
+            }
+        };
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            paint::SceneCallback { scene },
+        ));
+    }
+
+    fn error_banner(&self, ui: &mut egui::Ui) {
+        let end = self.session.feed.data.lock().unwrap().end.clone();
+        if let Some(end) = end {
+            match &end.outcome {
+                Outcome::Failed { step, time, error } => {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(200, 30, 30),
+                        format!(
+                            "The solver stopped at step {step}, t = {time:.4} s: {error}. \
+                             The last frames stay viewable below; change the parameters and \
+                             restart to try again."
+                        ),
+                    );
+                }
+                Outcome::Completed => {
+                    ui.label(format!(
+                        "The run reached its end, t = {:.3} s, in {:.1} s.",
+                        end.time, end.wall_seconds
+                    ));
+                }
+                Outcome::Stopped { .. } => {}
+            }
+        }
+        if let Some((is_error, msg)) = &self.message {
+            let color = if *is_error {
+                egui::Color32::from_rgb(200, 30, 30)
+            } else {
+                ui.visuals().text_color()
+            };
+            ui.colored_label(color, msg);
+        }
+    }
+}
+
+/// At most about [`PLOT_POINTS`] points of a series, evenly spaced, with its last: a plot a
+/// few hundred pixels wide shows no more, and each point is triangles to rasterise.
+fn thin(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let k = points.len().div_ceil(PLOT_POINTS).max(1);
+    let mut out: Vec<[f64; 2]> = points.iter().step_by(k).copied().collect();
+    if let Some(last) = points.last()
+        && out.last() != Some(last)
+    {
+        out.push(*last);
+    }
+    out
+}
+
+const PLOT_POINTS: usize = 150;
+
+/// What a view's scene depends on.
+#[derive(Clone, PartialEq)]
+struct SceneKey {
+    frame: Option<(u64, f64, usize)>,
+    draw: DrawOptions,
+    camera: Camera,
+    size: [f32; 2],
+    names: Vec<String>,
+}
+
+/// The particle view of one frame in physical pixels: the figures' panel with the probes.
+fn build_scene(
+    shown: Option<&ViewFrame>,
+    names: &[String],
+    draw: &DrawOptions,
+    camera: Camera,
+    size: [f32; 2],
+) -> Scene {
+    let mut scene = Scene::new(size[0].max(1.0) as u32, size[1].max(1.0) as u32, BACKGROUND);
+    let Some(shown) = shown else {
+        scene.rect_under([0.0, 0.0], size, BACKGROUND);
+        return scene;
+    };
+    // The margins only: the panel paints the rest white, and every pixel a software
+    // renderer need not blend twice is time the solver keeps.
+    let [l, t, r, b] = MARGIN;
+    let [w, h] = size;
+    scene.rect_under([0.0, 0.0], [w, t], BACKGROUND);
+    scene.rect_under([0.0, h - b], [w, h], BACKGROUND);
+    scene.rect_under([0.0, t], [l, h - b], BACKGROUND);
+    scene.rect_under([w - r, t], [w, h - b], BACKGROUND);
+    // The named eddies only (A, A′, B, B′), as in the figures.
+    let eddies: Vec<(&str, &crate::analysis::Eddy)> = names
+        .iter()
+        .zip(&shown.eddies)
+        .filter(|(n, _)| !n.is_empty())
+        .map(|(n, t)| (n.as_str(), &t.eddy))
+        .collect();
+    let panel = camera.panel(size);
+    draw_panel(&mut scene, &panel, &shown.frame, &eddies, draw);
+    for p in &shown.frame.probes {
+        let c = panel.px(DVec2::new(p.x, p.y));
+        scene.rect([c[0] - 4.0, c[1] - 4.0], [c[0] + 4.0, c[1] + 4.0], PROBE);
+        // A light box behind the label keeps it readable over the sediment.
+        let label_w = 0.62 * 15.0 * (p.name.chars().count() + 5) as f32;
+        scene.rect(
+            [c[0] + 5.0, c[1] - 20.0],
+            [c[0] + 9.0 + label_w, c[1] - 1.0],
+            [1.0, 1.0, 1.0, 0.8],
+        );
+        scene.text(
+            [c[0] + 7.0, c[1] - 6.0],
+            15.0,
+            PROBE,
+            crate::render::scene::Anchor::Left,
+            format!("{} {:.2}", p.name, p.concentration),
+        );
+    }
+    scene
+}
+
+const BACKGROUND: [f32; 4] = [0.96, 0.96, 0.96, 1.0];
+const PROBE: [f32; 4] = [0.8, 0.1, 0.6, 1.0];
+
+fn mode_name(mode: ColorMode) -> &'static str {
+    match mode {
+        ColorMode::Phase => "phase",
+        ColorMode::Speed => "speed",
+        ColorMode::Pressure => "pressure",
+        ColorMode::Concentration => "concentration",
+    }
+}
+
+/// Seconds since the window opened, for file names that do not clash within a session.
+fn stamp(elapsed: Duration) -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    format!("{secs}-{}", elapsed.as_millis() % 1000)
+}
+
+fn save_color_image(image: &egui::ColorImage, path: &std::path::Path) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let [w, h] = image.size;
+    let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let img = image::RgbaImage::from_raw(w as u32, h as u32, pixels)
+        .context("the screenshot has the wrong size")?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the folder {}", dir.display()))?;
+    }
+    img.save(path)
+        .with_context(|| format!("cannot write the screenshot {}", path.display()))
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        // Panels without a fill: the window's clear colour is their background. A clear
+        // costs next to nothing, while egui's fill shader per pixel is most of a frame's
+        // cost on a software renderer (measured: 26 → 60 fps for the panels alone).
+        let bare = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::Panel::top("controls")
+            .frame(bare)
+            .show(ui, |ui| self.top_bar(ui));
+        egui::Panel::bottom("history")
+            .frame(bare)
+            .show(ui, |ui| self.bottom_bar(ui));
+        egui::Panel::left("side")
+            .frame(bare)
+            .default_size(320.0)
+            .show(ui, |ui| self.side_panel(ui));
+        // The view paints its own background with the renderer's flat shader.
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            egui::Frame::new().inner_margin(4.0).show(ui, |ui| {
+                ui.set_width(ui.available_width());
+                self.error_banner(ui);
+            });
+            self.particle_view(ui);
+        });
+
+        // Bookkeeping: rates, screenshots, the scripted exit.
+        self.painted_frames += 1;
+        if self.painted_frames == 1 {
+            self.first_paint = Some(Instant::now());
+        }
+        let now = Instant::now();
+        let dt = now.duration_since(self.fps_mark.0).as_secs_f64();
+        if dt >= 1.0 {
+            self.fps = (self.painted_frames - self.fps_mark.1) as f64 / dt;
+            self.fps_mark = (now, self.painted_frames);
+        }
+        if let Some(result) = self.saved.lock().unwrap().take() {
+            self.screenshot_pending = false;
+            self.message = Some(match result {
+                Ok(p) => (false, format!("screenshot saved: {}", p.display())),
+                Err(e) => (true, e),
+            });
+        }
+        if let Some(n) = self.opts.exit_after_frames
+            && self.painted_frames >= n
+        {
+            match (&self.opts.screenshot, self.screenshot_pending) {
+                (Some(path), false) if !self.screenshot_taken() => {
+                    let path = path.clone();
+                    self.request_screenshot(&ctx, path);
+                }
+                (_, true) => {}
+                _ if !self.closing => {
+                    self.closing = true;
+                    self.report();
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+                _ => {}
+            }
+        }
+        // Show new frames at the display's rate, but at most max_fps a second, so that a
+        // window without vsync (a virtual display, a software renderer) leaves the solver
+        // its processor.
+        // A scripted run (--exit-after-frames) keeps painting while paused, to get there.
+        if !self.session.control.is_paused() || self.opts.exit_after_frames.is_some() {
+            ctx.request_repaint_after(Duration::from_secs_f64(1.0 / self.opts.max_fps.max(1.0)));
+        }
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
+    fn on_exit(&mut self) {
+        self.stop_recording();
+        let _ = self.session.shutdown();
+    }
+}
+
+impl ViewerApp {
+    fn screenshot_taken(&self) -> bool {
+        matches!(&self.message, Some((_, m)) if m.starts_with("screenshot saved")
+            || m.starts_with("cannot write the screenshot"))
+    }
+
+    /// The rates of a scripted run, for measuring: the window's frames per second and the
+    /// solver's steps per second.
+    fn report(&self) {
+        let d = self.session.feed.data.lock().unwrap();
+        // From the first painted frame on: the window's start-up is not its frame rate.
+        let first = self.first_paint.unwrap_or(self.started);
+        let wall = first.elapsed().as_secs_f64();
+        let (step, time) = d.last_step.as_ref().map_or((0, 0.0), |s| (s.step, s.time));
+        println!("adapter: {}", self.adapter);
+        println!(
+            "window: {} frames in {wall:.1} s ({:.1} fps); solver: {step} steps to t = {time:.3} s \
+             ({:.1} steps/s, {:.2} ms/step)",
+            self.painted_frames,
+            self.painted_frames.saturating_sub(1) as f64 / wall,
+            step as f64 / wall,
+            if step > 0 {
+                1e3 * wall / step as f64
+            } else {
+                0.0
+            }
+        );
+        if let Some((true, msg)) = &self.message {
+            eprintln!("{msg}");
+        }
+    }
+}

@@ -1,0 +1,311 @@
+//! One run of the solver behind the window: the solver thread (steered by a
+//! [`RunControl`]) and the window's consumer of the solver stream, the [`Feed`], which keeps
+//! a bounded history of frames, the live series for the plots, the eddies and, while the
+//! user records, a Rerun recording.
+
+use crate::analysis::{EddyTracker, TrackedEddy};
+use crate::figures::EddySettings;
+use crate::rrd::{RrdOptions, RrdRecorder};
+use crate::scenario::Scenario;
+use crate::simulation::{RunControl, Simulation};
+use crate::solver::StepStats;
+use crate::stream::{Broadcaster, Consumer, Delivery, Frame, RunEnd};
+use glam::DVec2;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+/// A frame of the history with the eddies found in it (ids of the tracker: names stick to
+/// ids, so a pair named later is labelled in its earlier frames too).
+#[derive(Clone)]
+pub struct ViewFrame {
+    pub frame: Arc<Frame>,
+    pub eddies: Vec<TrackedEddy>,
+}
+
+/// Time series for the live plots, each point (simulated time, value). Bounded: when a
+/// series reaches [`SERIES_CAP`] points every other point is dropped, so a long run keeps
+/// its whole span at a coarser spacing.
+#[derive(Clone, Default)]
+pub struct LiveSeries {
+    pub v_max: Vec<[f64; 2]>,
+    pub dt: Vec<[f64; 2]>,
+    pub ppe_iterations: Vec<[f64; 2]>,
+    /// (probe name, points), in the order the probes appeared.
+    pub probes: Vec<(String, Vec<[f64; 2]>)>,
+}
+
+pub const SERIES_CAP: usize = 4000;
+
+fn push_bounded(series: &mut Vec<[f64; 2]>, point: [f64; 2]) {
+    if series.len() >= SERIES_CAP {
+        let kept: Vec<[f64; 2]> = series.iter().step_by(2).copied().collect();
+        *series = kept;
+    }
+    series.push(point);
+}
+
+/// What the window reads; written by the feed's consumer thread.
+pub struct FeedData {
+    pub frames: VecDeque<ViewFrame>,
+    pub capacity: usize,
+    pub series: LiveSeries,
+    pub last_step: Option<StepStats>,
+    /// The largest fluid speed seen so far (m/s): scales the vectors and the speed colours.
+    pub max_speed: f64,
+    pub tracker: EddyTracker,
+    pub end: Option<Arc<RunEnd>>,
+    /// Steps per second of wall time over the last few seconds.
+    pub steps_per_second: f64,
+    rate_mark: Option<(Instant, u64)>,
+}
+
+impl FeedData {
+    pub fn newest(&self) -> Option<&ViewFrame> {
+        self.frames.back()
+    }
+    /// The display name of an eddy: A, A′, B, B′ once named.
+    pub fn eddy_name(&self, id: u64) -> Option<String> {
+        self.tracker.name_of(id).map(|n| n.replace('\'', "′"))
+    }
+}
+
+/// The window's subscription to the solver stream.
+pub struct Feed {
+    pub data: Mutex<FeedData>,
+    recorder: Mutex<Option<RrdRecorder>>,
+    eddies: (EddySettings, DVec2),
+    d0: f64,
+    repaint: Box<dyn Fn() + Send + Sync>,
+}
+
+impl Feed {
+    pub fn new(
+        capacity: usize,
+        eddies: (EddySettings, DVec2),
+        d0: f64,
+        repaint: Box<dyn Fn() + Send + Sync>,
+    ) -> Self {
+        let tracker = EddyTracker::new(eddies.0.tracking);
+        Self {
+            data: Mutex::new(FeedData {
+                frames: VecDeque::with_capacity(capacity),
+                capacity: capacity.max(1),
+                series: LiveSeries::default(),
+                last_step: None,
+                max_speed: 0.0,
+                tracker,
+                end: None,
+                steps_per_second: 0.0,
+                rate_mark: None,
+            }),
+            recorder: Mutex::new(None),
+            eddies,
+            d0,
+            repaint,
+        }
+    }
+
+    /// Starts recording what comes next into a Rerun file.
+    pub fn start_recording(&self, path: &Path) -> anyhow::Result<()> {
+        let rec = RrdRecorder::create(
+            path,
+            RrdOptions {
+                d0: self.d0,
+                arrows: false,
+                eddies: Some(self.eddies.clone()),
+            },
+        )?;
+        *self.recorder.lock().unwrap() = Some(rec);
+        Ok(())
+    }
+
+    /// Finishes the recording, if one is going. Returns its path.
+    pub fn stop_recording(&self) -> anyhow::Result<Option<PathBuf>> {
+        match self.recorder.lock().unwrap().take() {
+            Some(rec) => {
+                let path = rec.path().to_path_buf();
+                rec.finish()?;
+                Ok(Some(path))
+            }
+            None => Ok(None),
+        }
+    }
+
+    pub fn is_recording(&self) -> bool {
+        self.recorder.lock().unwrap().is_some()
+    }
+}
+
+/// The consumer side of a [`Feed`] (it runs on its own thread, as every consumer does).
+struct FeedConsumer(Arc<Feed>);
+
+impl Consumer for FeedConsumer {
+    fn on_step(&mut self, stats: &StepStats) -> anyhow::Result<()> {
+        if let Some(rec) = self.0.recorder.lock().unwrap().as_mut() {
+            rec.on_step(stats)?;
+        }
+        let mut d = self.0.data.lock().unwrap();
+        let t = stats.time;
+        push_bounded(&mut d.series.v_max, [t, stats.v_max]);
+        push_bounded(&mut d.series.dt, [t, stats.dt * 1e3]);
+        push_bounded(
+            &mut d.series.ppe_iterations,
+            [t, stats.ppe_iterations as f64],
+        );
+        let now = Instant::now();
+        match d.rate_mark {
+            Some((at, step)) if now.duration_since(at).as_secs_f64() >= 1.0 => {
+                d.steps_per_second =
+                    (stats.step - step) as f64 / now.duration_since(at).as_secs_f64();
+                d.rate_mark = Some((now, stats.step));
+            }
+            None => d.rate_mark = Some((now, stats.step)),
+            _ => {}
+        }
+        d.last_step = Some(*stats);
+        Ok(())
+    }
+
+    fn on_frame(&mut self, frame: &Frame) -> anyhow::Result<()> {
+        if let Some(rec) = self.0.recorder.lock().unwrap().as_mut() {
+            rec.on_frame(frame)?;
+        }
+        // Eddies outside the lock: the window never waits for the detection.
+        let (settings, upper) = &self.0.eddies;
+        let found = settings.detect(frame, *upper);
+        let speed = (0..frame.pos.len())
+            .filter(|&i| frame.kind[i].is_fluid())
+            .map(|i| frame.vel[i].length())
+            .fold(0.0, f64::max);
+        let mut d = self.0.data.lock().unwrap();
+        let eddies = d.tracker.push(frame.time, found).eddies.clone();
+        d.max_speed = d.max_speed.max(speed);
+        for p in &frame.probes {
+            let point = [frame.time, p.concentration];
+            match d.series.probes.iter_mut().find(|(n, _)| *n == p.name) {
+                Some((_, s)) => push_bounded(s, point),
+                None => d.series.probes.push((p.name.clone(), vec![point])),
+            }
+        }
+        if d.frames.len() == d.capacity {
+            d.frames.pop_front();
+        }
+        d.frames.push_back(ViewFrame {
+            frame: Arc::new(frame.clone()),
+            eddies,
+        });
+        drop(d);
+        (self.0.repaint)();
+        Ok(())
+    }
+
+    fn on_end(&mut self, end: &RunEnd) -> anyhow::Result<()> {
+        if let Some(rec) = self.0.recorder.lock().unwrap().take() {
+            rec.finish()?;
+        }
+        self.0.data.lock().unwrap().end = Some(Arc::new(end.clone()));
+        (self.0.repaint)();
+        Ok(())
+    }
+}
+
+/// How the window runs its sessions.
+#[derive(Clone, Debug)]
+pub struct SessionOptions {
+    pub threads: Option<usize>,
+    /// Simulated time between the frames the window gets (s).
+    pub frame_interval: f64,
+    /// Frames kept for scrubbing back.
+    pub history: usize,
+    pub start_paused: bool,
+    pub realtime: bool,
+}
+
+impl Default for SessionOptions {
+    fn default() -> Self {
+        Self {
+            threads: None,
+            frame_interval: 0.005,
+            history: 400,
+            start_paused: false,
+            realtime: false,
+        }
+    }
+}
+
+/// A running (or finished) solver with the window's feed.
+pub struct Session {
+    pub scenario: Scenario,
+    pub file: String,
+    pub control: Arc<RunControl>,
+    pub feed: Arc<Feed>,
+    pub particles: usize,
+    solver: Option<JoinHandle<(Simulation, Arc<RunEnd>)>>,
+    consumer: Option<JoinHandle<anyhow::Result<()>>>,
+}
+
+impl Session {
+    pub fn start(
+        scenario: Scenario,
+        file: String,
+        opts: &SessionOptions,
+        repaint: Box<dyn Fn() + Send + Sync>,
+    ) -> Session {
+        let setup = scenario.setup();
+        let d0 = scenario.physics.d0;
+        let particles = setup.state.particles.len();
+        let axis = 0.5 * scenario.tank.width;
+        let upper = DVec2::new(scenario.tank.width, scenario.tank.height);
+        let feed = Arc::new(Feed::new(
+            opts.history,
+            (EddySettings::for_d0(d0, axis), upper),
+            d0,
+            repaint,
+        ));
+        let control = Arc::new(RunControl::new());
+        control.set_paused(opts.start_paused);
+        control.set_realtime(opts.realtime);
+        let mut out = Broadcaster::new();
+        let consumer = out.attach(
+            "window",
+            Box::new(FeedConsumer(feed.clone())),
+            Delivery::Every { capacity: 256 },
+        );
+        let mut sim = Simulation::new(setup);
+        sim.output_interval = opts.frame_interval.min(sim.output_interval);
+        let solver = sim.spawn_controlled(out, control.clone(), opts.threads);
+        Session {
+            scenario,
+            file,
+            control,
+            feed,
+            particles,
+            solver: Some(solver),
+            consumer: Some(consumer),
+        }
+    }
+
+    /// Stops the solver and waits for it and the feed (a recording is finished).
+    pub fn shutdown(&mut self) -> anyhow::Result<()> {
+        self.control.request_stop();
+        if let Some(h) = self.solver.take() {
+            let _ = h.join();
+        }
+        if let Some(h) = self.consumer.take() {
+            match h.join() {
+                Ok(r) => r?,
+                Err(_) => anyhow::bail!("the window's stream consumer panicked"),
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        let _ = self.shutdown();
+    }
+}
