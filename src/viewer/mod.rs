@@ -778,19 +778,11 @@ fn build_scene(
     camera: Camera,
     size: [f32; 2],
 ) -> Scene {
+    // The background is the render pass's clear colour.
     let mut scene = Scene::new(size[0].max(1.0) as u32, size[1].max(1.0) as u32, BACKGROUND);
     let Some(shown) = shown else {
-        scene.rect_under([0.0, 0.0], size, BACKGROUND);
         return scene;
     };
-    // The margins only: the panel paints the rest white, and every pixel a software
-    // renderer need not blend twice is time the solver keeps.
-    let [l, t, r, b] = MARGIN;
-    let [w, h] = size;
-    scene.rect_under([0.0, 0.0], [w, t], BACKGROUND);
-    scene.rect_under([0.0, h - b], [w, h], BACKGROUND);
-    scene.rect_under([0.0, t], [l, h - b], BACKGROUND);
-    scene.rect_under([w - r, t], [w, h - b], BACKGROUND);
     // The named eddies only (A, A′, B, B′), as in the figures.
     let eddies: Vec<(&str, &crate::analysis::Eddy)> = names
         .iter()
