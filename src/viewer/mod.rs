@@ -59,6 +59,15 @@ impl Default for ViewOptions {
 
 /// Opens the window and runs until it is closed.
 pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
+    // Mesa's software renderer (llvmpipe, lavapipe) draws on worker threads by default;
+    // on a machine with few cores they compete with the solver, and drawing on the
+    // window's own thread measured best for both (LP_NUM_THREADS=0: window 35–37 fps,
+    // solver 13.0–13.7 ms/step, against 29–34 fps and 14–15 ms/step with two workers).
+    // A user's own setting wins; GPUs ignore it.
+    if std::env::var_os("LP_NUM_THREADS").is_none() {
+        // SAFETY: called from `main` before any other thread of this program exists.
+        unsafe { std::env::set_var("LP_NUM_THREADS", "0") };
+    }
     // Load before opening a window, so that a bad file is a plain error on the terminal.
     let (scenario, file) = Scenario::load(&opts.scenario)?;
     let native = eframe::NativeOptions {
