@@ -503,6 +503,50 @@ pub struct FigureSpec {
     pub frame_interval: f64,
 }
 
+impl FigureSpec {
+    /// The paper's figures (Figs. 1, 2 at its times, Fig. 4) of `scenario` into `out`.
+    pub fn paper(
+        scenario: &crate::scenario::Scenario,
+        out: PathBuf,
+        frames_fps: Option<f64>,
+        frame_interval: f64,
+    ) -> Self {
+        FigureSpec {
+            out,
+            fig1_times: vec![0.2, 0.3, 0.4, 0.5],
+            fig2_times: vec![0.6, 0.7, 0.8],
+            frames_fps,
+            tank_width: scenario.tank.width,
+            tank_height: scenario.tank.height,
+            d0: scenario.physics.d0,
+            axis: 0.5 * scenario.tank.width,
+            frame_interval,
+        }
+    }
+}
+
+/// The figures of a finished run, from its output folder (`run --particles`): its frames
+/// go through the same collector as a live run's. Returns the files written.
+pub fn from_finished_run(
+    dir: &std::path::Path,
+    out: PathBuf,
+    frames_fps: Option<f64>,
+    progress: bool,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let run = crate::replay::FinishedRun::open(dir)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let spec = FigureSpec::paper(&run.scenario, out, frames_fps, run.scenario.output.interval);
+    let mut collector = FigureCollector::new(spec)?;
+    let n = run.frames.len();
+    for k in 0..n {
+        collector.on_frame(&run.frame(k)?)?;
+        if progress && (k + 1) % (n / 10).max(1) == 0 {
+            eprintln!("read {} of {n} frames", k + 1);
+        }
+    }
+    collector.write_figures()
+}
+
 /// The consumer that gathers what the figures need while the solver runs: the eddies of
 /// every frame, the frames at the figures' times, the probe series and the largest speed;
 /// and renders the video frames as they come.

@@ -168,6 +168,11 @@ pub fn run_with(
         bail!("--checkpoint-every {e}: must be a positive number of seconds");
     }
     prepare_output_dir(&opts.out)?;
+    // The scenario as it runs, beside its outputs: to reproduce the run, and for
+    // `figures --from-run`.
+    let scenario_copy = opts.out.join(crate::replay::SCENARIO_FILE);
+    std::fs::write(&scenario_copy, &text)
+        .with_context(|| format!("cannot write {}", scenario_copy.display()))?;
     let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
     let mut stream = Broadcaster::new();
     let every = Delivery::Every { capacity: 256 };

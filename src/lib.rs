@@ -24,6 +24,7 @@ pub mod output;
 pub mod pipeline;
 pub mod plot;
 pub mod render;
+pub mod replay;
 pub mod rrd;
 pub mod scenario;
 pub mod simulation;

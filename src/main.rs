@@ -77,6 +77,10 @@ enum Command {
         /// Also write a PNG frame every 1/FPS seconds of simulated time into OUT/frames/.
         #[arg(long, value_name = "FPS")]
         frames: Option<f64>,
+        /// Draw the figures from the frames of a finished run instead of running the case:
+        /// DIR is the output folder of `sediment-mps run --particles`.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "resume", "rrd", "vtk", "checkpoint_every", "until"])]
+        from_run: Option<PathBuf>,
         #[command(flatten)]
         flags: RunFlags,
     },
@@ -189,6 +193,7 @@ fn real_main() -> anyhow::Result<()> {
             scenario,
             out,
             frames,
+            from_run,
             flags,
         } => {
             if let Some(fps) = frames {
@@ -197,19 +202,32 @@ fn real_main() -> anyhow::Result<()> {
                     "--frames {fps}: must be a positive number of frames per second"
                 );
             }
+            if let Some(dir) = from_run {
+                let written = sediment_mps::figures::from_finished_run(
+                    &dir,
+                    out.clone(),
+                    frames,
+                    !flags.quiet,
+                )?;
+                eprintln!(
+                    "figures of the run in {} written: {}",
+                    dir.display(),
+                    written
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                return Ok(());
+            }
             let opts = run_options(scenario, &out, flags);
             let report = headless::run_with(&opts, |sc, setup| {
-                let spec = sediment_mps::figures::FigureSpec {
-                    out: out.clone(),
-                    fig1_times: vec![0.2, 0.3, 0.4, 0.5],
-                    fig2_times: vec![0.6, 0.7, 0.8],
-                    frames_fps: frames,
-                    tank_width: sc.tank.width,
-                    tank_height: sc.tank.height,
-                    d0: sc.physics.d0,
-                    axis: 0.5 * sc.tank.width,
-                    frame_interval: setup.output_interval,
-                };
+                let spec = sediment_mps::figures::FigureSpec::paper(
+                    sc,
+                    out.clone(),
+                    frames,
+                    setup.output_interval,
+                );
                 Ok(vec![(
                     "figures",
                     Box::new(sediment_mps::figures::FigureCollector::new(spec)?) as _,

@@ -91,3 +91,108 @@ fn no_adapter_is_a_clear_error_before_the_run() {
                 <= 1
     );
 }
+
+/// `figures --from-run DIR` draws the figures from the frames a finished `run --particles`
+/// left in DIR (the paper's case to 0.35 s), without running the case again, and gets what
+/// a live `figures` run gets:
+/// the same probe series (probes.csv's 6 decimals) and the same eddies (centres to the
+/// CSV's micrometres of position, so within a millimetre).
+#[test]
+fn figures_from_a_finished_run_match_figures_of_a_live_run() {
+    let base = std::env::temp_dir().join(format!("sediment-mps-from-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (run_dir, live, replay) = (base.join("run"), base.join("live"), base.join("replay"));
+    let bin = env!("CARGO_BIN_EXE_sediment-mps");
+    let ok = |args: &[&str], dir: &std::path::Path| {
+        let out = Command::new(bin).args(args).arg(dir).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    ok(
+        &["run", "--until", "0.35", "--particles", "--quiet", "--out"],
+        &run_dir,
+    );
+    assert!(run_dir.join("scenario.toml").exists());
+    ok(&["figures", "--until", "0.35", "--quiet", "--out"], &live);
+    let out = Command::new(bin)
+        .args(["figures", "--quiet", "--from-run"])
+        .arg(&run_dir)
+        .arg("--out")
+        .arg(&replay)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(image::open(replay.join("fig1.png")).is_ok());
+    let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    let series = |text: String| -> Vec<Vec<f64>> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect()
+    };
+    let (a, b) = (
+        series(read(&live, "fig4.csv")),
+        series(read(&replay, "fig4.csv")),
+    );
+    assert!(
+        a.len() > 30 && a[0].len() == 4,
+        "the paper's probes A, B, C at 36 frames"
+    );
+    assert!(
+        a.iter().any(|r| r[1..].iter().any(|&c| c > 0.1)),
+        "sediment reached a probe"
+    );
+    assert_eq!(a.len(), b.len(), "as many probe samples");
+    for (ra, rb) in a.iter().zip(&b) {
+        for (x, y) in ra.iter().zip(rb) {
+            assert!((x - y).abs() <= 1e-6, "fig4.csv {ra:?} vs {rb:?}");
+        }
+    }
+    let eddies = |text: String| -> Vec<(String, f64, f64)> {
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                (
+                    c[2].to_string(),
+                    c[3].parse().unwrap(),
+                    c[4].parse().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let (ea, eb) = (
+        eddies(read(&live, "eddies.csv")),
+        eddies(read(&replay, "eddies.csv")),
+    );
+    assert!(ea.iter().any(|e| e.0 == "A"), "A/A' are named by 0.35 s");
+    assert_eq!(ea.len(), eb.len(), "as many eddies");
+    for (x, y) in ea.iter().zip(&eb) {
+        assert_eq!(x.0, y.0, "names");
+        assert!(
+            (x.1 - y.1).abs() < 1e-3 && (x.2 - y.2).abs() < 1e-3,
+            "{x:?} vs {y:?}"
+        );
+    }
+    // A folder that is not a run's is a clear error.
+    let out = Command::new(bin)
+        .args(["figures", "--from-run"])
+        .arg(&base)
+        .arg("--out")
+        .arg(base.join("x"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("scenario.toml") && err.contains("run --particles"),
+        "{err}"
+    );
+}
