@@ -23,5 +23,8 @@ fn vs_blit(@builtin(vertex_index) vi: u32) -> BlitOut {
 
 @fragment
 fn fs_blit(in: BlitOut) -> @location(0) vec4<f32> {
-    return textureSampleLevel(source, source_sampler, in.uv, 0.0);
+    // A plain texel fetch: on a software renderer much cheaper than a filtered sample.
+    let size = vec2<f32>(textureDimensions(source));
+    let texel = vec2<i32>(min(in.uv * size, size - vec2<f32>(1.0)));
+    return textureLoad(source, texel, 0);
 }

@@ -108,15 +108,22 @@ enum Command {
         /// Frames kept for scrubbing back.
         #[arg(long, default_value_t = 400)]
         history: usize,
-        /// Most window frames per second while the solver runs (the rest of the processor
-        /// is the solver's).
-        #[arg(long, default_value_t = 60.0, value_name = "FPS")]
+        /// Most window frames per second while the solver runs and nothing is touched (input
+        /// repaints at once): the solver makes new frames several times a second, and on a
+        /// software renderer each paint takes processor time from it.
+        #[arg(long, default_value_t = 30.0, value_name = "FPS")]
         max_fps: f64,
         /// Close after N painted frames and print the window's and the solver's rates.
         #[arg(long, value_name = "N")]
         exit_after_frames: Option<u64>,
-        /// With --exit-after-frames: save a screenshot of the window as PNG first.
-        #[arg(long, value_name = "FILE", requires = "exit_after_frames")]
+        /// Close when the run ends and print the window's and the solver's rates.
+        #[arg(long)]
+        exit_at_end: bool,
+        /// End time in seconds of simulated time (default: the scenario's time.end).
+        #[arg(long)]
+        until: Option<f64>,
+        /// With --exit-after-frames or --exit-at-end: save a screenshot of the window first.
+        #[arg(long, value_name = "FILE")]
         screenshot: Option<PathBuf>,
     },
     /// Check a scenario file and print its particle counts.
@@ -252,9 +259,21 @@ fn real_main() -> anyhow::Result<()> {
             frame_interval,
             history,
             exit_after_frames,
+            exit_at_end,
+            until,
             screenshot,
             max_fps,
         } => {
+            anyhow::ensure!(
+                screenshot.is_none() || exit_after_frames.is_some() || exit_at_end,
+                "--screenshot needs --exit-after-frames N or --exit-at-end"
+            );
+            if let Some(t) = until {
+                anyhow::ensure!(
+                    t.is_finite() && t > 0.0,
+                    "--until {t}: must be a positive number of seconds"
+                );
+            }
             anyhow::ensure!(
                 frame_interval.is_finite() && frame_interval > 0.0,
                 "--frame-interval must be a positive number of seconds, got {frame_interval}"
@@ -267,9 +286,11 @@ fn real_main() -> anyhow::Result<()> {
                     history: history.max(1),
                     start_paused: paused,
                     realtime,
+                    until,
                 },
                 out,
                 exit_after_frames,
+                exit_at_end,
                 screenshot,
                 max_fps,
                 ..Default::default()

@@ -144,3 +144,20 @@ fn view_opens_a_window_that_shows_the_particles() {
         "the window is mostly black"
     );
 }
+
+#[test]
+fn view_without_a_display_says_what_it_needs() {
+    let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+        .args(["view", "dam-break"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .expect("start sediment-mps view");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("needs a display") && err.contains("Xvfb"),
+        "{err}"
+    );
+}

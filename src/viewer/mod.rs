@@ -31,6 +31,8 @@ pub struct ViewOptions {
     pub out: PathBuf,
     /// Close the window after this many painted frames (for scripts and tests).
     pub exit_after_frames: Option<u64>,
+    /// Close the window when the run ends (for scripts and measurements).
+    pub exit_at_end: bool,
     /// Save a screenshot of the window here before closing (with `exit_after_frames`).
     pub screenshot: Option<PathBuf>,
     /// Show the solver's and the window's rates in the status bar (off for snapshot tests,
@@ -49,10 +51,11 @@ impl Default for ViewOptions {
             session: SessionOptions::default(),
             out: PathBuf::from("captures"),
             exit_after_frames: None,
+            exit_at_end: false,
             screenshot: None,
             show_rates: true,
             size: [1280.0, 720.0],
-            max_fps: 60.0,
+            max_fps: 30.0,
         }
     }
 }
@@ -860,6 +863,7 @@ fn save_color_image(image: &egui::ColorImage, path: &std::path::Path) -> anyhow:
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        let paint_started = Instant::now();
         // Panels without a fill: the window's clear colour is their background. A clear
         // costs next to nothing, while egui's fill shader per pixel is most of a frame's
         // cost on a software renderer (measured: 26 → 60 fps for the panels alone).
@@ -901,8 +905,12 @@ impl eframe::App for ViewerApp {
                 Err(e) => (true, e),
             });
         }
-        if let Some(n) = self.opts.exit_after_frames
-            && self.painted_frames >= n
+        let run_ended = self.session.feed.data.lock().unwrap().end.is_some();
+        if self
+            .opts
+            .exit_after_frames
+            .is_some_and(|n| self.painted_frames >= n)
+            || (self.opts.exit_at_end && run_ended)
         {
             match (&self.opts.screenshot, self.screenshot_pending) {
                 (Some(path), false) if !self.screenshot_taken() => {
@@ -922,8 +930,12 @@ impl eframe::App for ViewerApp {
         // window without vsync (a virtual display, a software renderer) leaves the solver
         // its processor.
         // A scripted run (--exit-after-frames) keeps painting while paused, to get there.
-        if !self.session.control.is_paused() || self.opts.exit_after_frames.is_some() {
-            ctx.request_repaint_after(Duration::from_secs_f64(1.0 / self.opts.max_fps.max(1.0)));
+        let scripted = self.opts.exit_after_frames.is_some() || self.opts.exit_at_end;
+        if !self.session.control.is_paused() || scripted {
+            // The period counts from this paint's start, so that the paint's own time does
+            // not lower the rate below max_fps.
+            let period = Duration::from_secs_f64(1.0 / self.opts.max_fps.max(1.0));
+            ctx.request_repaint_after(period.saturating_sub(paint_started.elapsed()));
         }
     }
 
@@ -952,6 +964,16 @@ impl ViewerApp {
         let wall = first.elapsed().as_secs_f64();
         let (step, time) = d.last_step.as_ref().map_or((0, 0.0), |s| (s.step, s.time));
         println!("adapter: {}", self.adapter);
+        if let Some(end) = &d.end {
+            // The solver's own clock, as `run` reports it: comparable with a headless run.
+            println!(
+                "solver run: {} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step)",
+                end.steps,
+                end.time,
+                end.wall_seconds,
+                1e3 * end.wall_seconds / end.steps.max(1) as f64
+            );
+        }
         println!(
             "window: {} frames in {wall:.1} s ({:.1} fps); solver: {step} steps to t = {time:.3} s \
              ({:.1} steps/s, {:.2} ms/step)",

@@ -222,6 +222,8 @@ pub struct SessionOptions {
     pub history: usize,
     pub start_paused: bool,
     pub realtime: bool,
+    /// Overrides the scenario's end time.
+    pub until: Option<f64>,
 }
 
 impl Default for SessionOptions {
@@ -232,6 +234,7 @@ impl Default for SessionOptions {
             history: 400,
             start_paused: false,
             realtime: false,
+            until: None,
         }
     }
 }
@@ -276,6 +279,9 @@ impl Session {
         );
         let mut sim = Simulation::new(setup);
         sim.output_interval = opts.frame_interval.min(sim.output_interval);
+        if let Some(t) = opts.until {
+            sim.end_time = t;
+        }
         let solver = sim.spawn_controlled(out, control.clone(), opts.threads);
         Session {
             scenario,
