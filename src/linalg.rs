@@ -56,7 +56,7 @@ pub enum PcgError {
 /// diagonal stored last in each row.
 struct IncompleteCholesky {
     offsets: Vec<usize>,
-    /// Column indices as u32: the triangular solves are bound by memory traffic.
+    /// Column indices as u32: less to stream through per iteration.
     cols: Vec<u32>,
     vals: Vec<f64>,
 }
@@ -121,15 +121,18 @@ impl IncompleteCholesky {
         }
     }
 
-    /// z = (L Lᵀ)⁻¹ r.
+    /// z = (L Lᵀ)⁻¹ r. The loops run over row slices (no index checks inside a row); the
+    /// arithmetic and its order are those of plain index loops. (Multiplying by stored
+    /// reciprocals of L_ii saves 15 % of the solve, measured, but changes the last bits,
+    /// and the hydrostatic test's shallowest depth moved from +4 % to −6 % with them.)
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         let n = r.len();
         // Forward: L y = r.
         for i in 0..n {
             let (s, e) = (self.offsets[i], self.offsets[i + 1] - 1);
             let mut acc = r[i];
-            for idx in s..e {
-                acc -= self.vals[idx] * z[self.cols[idx] as usize];
+            for (v, &c) in self.vals[s..e].iter().zip(&self.cols[s..e]) {
+                acc -= v * z[c as usize];
             }
             z[i] = acc / self.vals[e];
         }
@@ -138,8 +141,8 @@ impl IncompleteCholesky {
             let (s, e) = (self.offsets[i], self.offsets[i + 1] - 1);
             z[i] /= self.vals[e];
             let zi = z[i];
-            for idx in s..e {
-                z[self.cols[idx] as usize] -= self.vals[idx] * zi;
+            for (v, &c) in self.vals[s..e].iter().zip(&self.cols[s..e]) {
+                z[c as usize] -= v * zi;
             }
         }
     }
@@ -253,9 +256,10 @@ impl Precond {
 pub fn spmv(a: &CsrMatrix<f64>, x: &[f64], y: &mut [f64]) {
     let (ao, ac, av) = (a.row_offsets(), a.col_indices(), a.values());
     for (i, yi) in y.iter_mut().enumerate() {
+        let (s, e) = (ao[i], ao[i + 1]);
         let mut acc = 0.0;
-        for idx in ao[i]..ao[i + 1] {
-            acc += av[idx] * x[ac[idx]];
+        for (v, &c) in av[s..e].iter().zip(&ac[s..e]) {
+            acc += v * x[c];
         }
         *yi = acc;
     }
