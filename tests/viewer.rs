@@ -275,3 +275,29 @@ fn the_record_button_writes_a_recording_that_rerun_verifies() {
     );
     let _ = std::fs::remove_file(&path);
 }
+
+#[test]
+fn scrubbing_shows_older_frames_and_live_returns_to_the_newest() {
+    let mut h = harness("dam-break", false);
+    step_until(&mut h, "a few frames", |a| {
+        a.session.feed.data.lock().unwrap().frames.len() >= 6
+    });
+    h.get_by_label("Pause").click();
+    h.step();
+    std::thread::sleep(Duration::from_millis(300));
+    h.step();
+    let newest = newest_step(h.state()).unwrap();
+    // The history slider: five frames back.
+    h.state_mut().scrub_back = 5;
+    h.step();
+    let shown = h.state().shown_frame().unwrap().frame.step;
+    assert!(
+        shown < newest,
+        "scrubbed frame {shown} not older than {newest}"
+    );
+    // Ticking "live" follows the newest frame again.
+    h.get_by_label("live").click();
+    h.step();
+    assert_eq!(h.state().scrub_back, 0);
+    assert_eq!(h.state().shown_frame().unwrap().frame.step, newest);
+}
