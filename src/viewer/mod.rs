@@ -836,8 +836,8 @@ fn mode_name(mode: ColorMode) -> &'static str {
         ColorMode::Concentration => "concentration",
     }
 }
-
-/// Seconds since the window opened, for file names that do not clash within a session.
+/// A file-name stamp: Unix seconds, then milliseconds of the window's clock, so that
+/// names sort by time and two files in one second do not clash.
 fn stamp(elapsed: Duration) -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
