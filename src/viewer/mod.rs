@@ -836,6 +836,7 @@ fn mode_name(mode: ColorMode) -> &'static str {
         ColorMode::Concentration => "concentration",
     }
 }
+
 /// A file-name stamp: Unix seconds, then milliseconds of the window's clock, so that
 /// names sort by time and two files in one second do not clash.
 fn stamp(elapsed: Duration) -> String {
