@@ -81,7 +81,7 @@ struct Globals {
 }
 
 /// A scene's vertex buffers on the GPU, with their vertex (or instance) counts.
-pub struct PreparedScene {
+struct PreparedScene {
     under: Option<(wgpu::Buffer, u32)>,
     discs: Option<(wgpu::Buffer, u32)>,
     over: Option<(wgpu::Buffer, u32)>,
@@ -242,13 +242,8 @@ impl Renderer {
     }
 
     /// Uploads `scene`'s vertices and its viewport: the first half of drawing it, done
-    /// before a render pass begins (egui's `prepare`, or [`Renderer::render`]).
-    pub fn prepare(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &Scene,
-    ) -> PreparedScene {
+    /// before its render pass begins.
+    fn prepare(&self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> PreparedScene {
         queue.write_buffer(
             &self.globals,
             0,
@@ -289,8 +284,8 @@ impl Renderer {
     }
 
     /// Records the draws of a prepared scene into an open render pass whose viewport is
-    /// the scene's rectangle (the second half: egui's `paint`, or [`Renderer::render`]).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedScene) {
+    /// the scene's rectangle (the second half).
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, prepared: &PreparedScene) {
         pass.set_bind_group(0, &self.bind_group, &[]);
         if let Some((buf, n)) = &prepared.under {
             pass.set_pipeline(&self.flat_pipeline);
@@ -314,34 +309,45 @@ impl Renderer {
         }
     }
 
+    /// Records into `encoder` a pass that clears `target` to the scene's background and
+    /// draws `scene` (the offscreen path and the window's particle view both use it).
+    pub fn encode(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        scene: &Scene,
+    ) {
+        let prepared = self.prepare(device, queue, scene);
+        let [r, g, b, a] = scene.background.map(f64::from);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.draw(&mut pass, &prepared);
+    }
+
     /// Draws `scene` into `target` (cleared to the scene's background first).
     pub fn render(&self, gpu: &Gpu, target: &wgpu::TextureView, scene: &Scene) {
-        let prepared = self.prepare(&gpu.device, &gpu.queue, scene);
         let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("scene"),
             });
-        {
-            let [r, g, b, a] = scene.background.map(f64::from);
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.draw(&mut pass, &prepared);
-        }
+        self.encode(&gpu.device, &gpu.queue, &mut encoder, target, scene);
         gpu.queue.submit([encoder.finish()]);
     }
 
