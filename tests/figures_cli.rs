@@ -117,17 +117,10 @@ fn figures_from_a_finished_run_match_figures_of_a_live_run() {
     );
     assert!(run_dir.join("scenario.toml").exists());
     ok(&["figures", "--until", "0.35", "--quiet", "--out"], &live);
-    let out = Command::new(bin)
-        .args(["figures", "--quiet", "--from-run"])
-        .arg(&run_dir)
-        .arg("--out")
-        .arg(&replay)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let run_arg = run_dir.to_str().unwrap();
+    ok(
+        &["figures", "--quiet", "--from-run", run_arg, "--out"],
+        &replay,
     );
     assert!(image::open(replay.join("fig1.png")).is_ok());
     let read = |d: &std::path::Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();

@@ -5,6 +5,9 @@
 //! The independent readers are the official `rerun` CLI (rerun-sdk 0.36.3 from PyPI) and
 //! Python's meshio; `.ci/run` installs both.
 
+mod common;
+
+use common::rerun_verify;
 use sediment_mps::headless::{self, RunOptions};
 use sediment_mps::stream::Outcome;
 use std::path::{Path, PathBuf};
@@ -161,20 +164,6 @@ fn unwritable_rrd_and_vtk_paths_fail_before_the_run() {
         let steps = std::fs::read_to_string(dir.join("out/steps.csv")).unwrap_or_default();
         assert!(steps.lines().count() <= 1, "{flag}: the run started");
     }
-}
-
-fn rerun_verify(path: &Path) {
-    let out = Command::new("rerun")
-        .args(["rrd", "verify"])
-        .arg(path)
-        .output()
-        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3)");
-    assert!(
-        out.status.success(),
-        "rerun rrd verify failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// Reads the .pvd and .vtu files with meshio and prints, per file, the point count and the

@@ -3,6 +3,9 @@
 //! case at t = 0 against a committed image, and the interactions: pause, step, colour
 //! mode, adding a probe by a click in the view.
 
+mod common;
+
+use common::rerun_verify;
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -263,16 +266,7 @@ fn the_record_button_writes_a_recording_that_rerun_verifies() {
         .strip_prefix("recording saved: ")
         .unwrap_or_else(|| panic!("unexpected message {:?}", msg.1))
         .to_string();
-    let out = std::process::Command::new("rerun")
-        .args(["rrd", "verify", &path])
-        .output()
-        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3)");
-    assert!(
-        out.status.success(),
-        "rerun rrd verify {path} failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    rerun_verify(std::path::Path::new(&path));
     let _ = std::fs::remove_file(&path);
 }
 

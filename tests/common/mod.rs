@@ -4,6 +4,7 @@
 use sediment_mps::scenario::Scenario;
 use sediment_mps::simulation::Simulation;
 use sediment_mps::stream::{Broadcaster, Consumer, Delivery, Frame, RunEnd};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
@@ -52,4 +53,21 @@ pub fn builtin(name: &str) -> &'static str {
         .find(|(n, _)| *n == name)
         .unwrap()
         .1
+}
+
+/// `rerun rrd verify FILE` with the official CLI (rerun-sdk 0.36.3, which `.ci/run`
+/// installs) must accept the recording.
+pub fn rerun_verify(path: &Path) {
+    let out = std::process::Command::new("rerun")
+        .args(["rrd", "verify"])
+        .arg(path)
+        .output()
+        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3)");
+    assert!(
+        out.status.success(),
+        "rerun rrd verify {} failed:\n{}\n{}",
+        path.display(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
