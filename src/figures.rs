@@ -482,6 +482,16 @@ impl EddySettings {
             },
         }
     }
+    /// The settings for a scenario's tank (its centre line is the pairs' axis), with the
+    /// upper corner of the region searched.
+    pub fn for_scenario(scenario: &crate::scenario::Scenario) -> (Self, DVec2) {
+        let tank = &scenario.tank;
+        (
+            Self::for_d0(scenario.physics.d0, 0.5 * tank.width),
+            DVec2::new(tank.width, tank.height),
+        )
+    }
+
     pub fn detect(&self, frame: &Frame, upper: DVec2) -> Vec<Eddy> {
         let grid = VelocityGrid::from_frame(frame, self.spacing, self.re, DVec2::ZERO, upper);
         detect_eddies(&grid, &self.detection)
@@ -534,7 +544,7 @@ pub fn from_finished_run(
     progress: bool,
 ) -> anyhow::Result<Vec<PathBuf>> {
     let run = crate::replay::FinishedRun::open(dir)?;
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    crate::output::prepare_output_dir(&out)?;
     let spec = FigureSpec::paper(&run.scenario, out, frames_fps, run.scenario.output.interval);
     let mut collector = FigureCollector::new(spec)?;
     let n = run.frames.len();

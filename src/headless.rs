@@ -208,16 +208,12 @@ pub fn run_with(
         ),
     ];
     if let Some(path) = &opts.rrd {
-        let (w, h) = (scenario.tank.width, scenario.tank.height);
         let recorder = RrdRecorder::create(
             path,
             RrdOptions {
                 d0: scenario.physics.d0,
                 arrows: opts.rrd_arrows,
-                eddies: Some((
-                    EddySettings::for_d0(scenario.physics.d0, 0.5 * w),
-                    glam::DVec2::new(w, h),
-                )),
+                eddies: Some(EddySettings::for_scenario(&scenario)),
             },
         )?;
         consumers.push((

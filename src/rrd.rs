@@ -96,6 +96,10 @@ impl RrdRecorder {
 
     /// Flushes and closes the recording (a recording stopped before the run's end).
     pub fn finish(self) -> anyhow::Result<()> {
+        self.flush()
+    }
+
+    fn flush(&self) -> anyhow::Result<()> {
         self.rec
             .flush_blocking()
             .with_context(|| format!("cannot finish the recording {}", self.path.display()))
@@ -205,8 +209,6 @@ impl Consumer for RrdRecorder {
     }
 
     fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
-        self.rec
-            .flush_blocking()
-            .with_context(|| format!("cannot finish the recording {}", self.path.display()))
+        self.flush()
     }
 }

@@ -16,16 +16,11 @@ use sediment_mps::viewer::{ViewOptions, ViewerApp};
 use std::time::{Duration, Instant};
 
 fn harness(scenario: &str, paused: bool) -> Harness<'static, ViewerApp> {
-    let (sc, file) = Scenario::load(scenario).expect("built-in scenario");
-    harness_for(scenario, sc, file, paused)
+    let (sc, _) = Scenario::load(scenario).expect("built-in scenario");
+    harness_for(scenario, sc, paused)
 }
 
-fn harness_for(
-    scenario: &str,
-    sc: Scenario,
-    file: String,
-    paused: bool,
-) -> Harness<'static, ViewerApp> {
+fn harness_for(scenario: &str, sc: Scenario, paused: bool) -> Harness<'static, ViewerApp> {
     let out = std::env::temp_dir().join(format!("sediment-viewer-test-{}", std::process::id()));
     let opts = ViewOptions {
         scenario: scenario.to_string(),
@@ -41,7 +36,7 @@ fn harness_for(
     Harness::builder()
         .with_size(egui::vec2(1280.0, 720.0))
         .wgpu()
-        .build_eframe(move |cc| ViewerApp::new(cc, opts, sc, file).expect("viewer starts"))
+        .build_eframe(move |cc| ViewerApp::new(cc, opts, sc).expect("viewer starts"))
 }
 
 /// Steps the UI until `done` holds (the solver runs on its own thread), at most 60 s.
@@ -78,7 +73,7 @@ fn a_solver_failure_is_said_plainly_and_the_frames_stay_viewable() {
         "[time]\nend = 3.0\nmax_dt = 0.005\ncourant = 100.0",
     );
     let sc = Scenario::from_toml(&text, "diverging.toml").unwrap();
-    let mut h = harness_for("hydrostatic", sc, "diverging.toml".into(), false);
+    let mut h = harness_for("hydrostatic", sc, false);
     step_until(&mut h, "the solver's failure", |a| {
         a.session.feed.data.lock().unwrap().end.is_some()
     });

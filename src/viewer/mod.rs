@@ -72,7 +72,7 @@ pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
         unsafe { std::env::set_var("LP_NUM_THREADS", "0") };
     }
     // Load before opening a window, so that a bad file is a plain error on the terminal.
-    let (scenario, file) = Scenario::load(&opts.scenario)?;
+    let (scenario, _) = Scenario::load(&opts.scenario)?;
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(format!("sediment-mps — {}", scenario.name))
@@ -88,7 +88,7 @@ pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
         "sediment-mps",
         native,
         Box::new(move |cc| {
-            ViewerApp::new(cc, opts, scenario, file)
+            ViewerApp::new(cc, opts, scenario)
                 .map(|app| Box::new(app) as Box<dyn eframe::App>)
                 .map_err(|e| {
                     let msg = format!("{e:#}");
@@ -211,6 +211,8 @@ pub struct ViewerApp {
     fps: f64,
     fps_mark: (Instant, u64),
     screenshot_pending: bool,
+    /// The scripted exit's screenshot (--screenshot) has been asked for.
+    exit_screenshot_requested: bool,
     saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
     recording: Option<PathBuf>,
     closing: bool,
@@ -225,7 +227,6 @@ impl ViewerApp {
         cc: &eframe::CreationContext<'_>,
         opts: ViewOptions,
         scenario: Scenario,
-        file: String,
     ) -> anyhow::Result<Self> {
         let rs = cc.wgpu_render_state.as_ref().ok_or_else(|| {
             anyhow::anyhow!("the window has no wgpu renderer (eframe was started without wgpu)")
@@ -234,7 +235,7 @@ impl ViewerApp {
         let info = rs.adapter.get_info();
         let adapter = format!("{} ({:?}, {:?})", info.name, info.backend, rs.target_format);
         let params = Parameters::of(&opts.scenario, &scenario);
-        let session = Self::start_session(&cc.egui_ctx, &opts, scenario.clone(), file);
+        let session = Self::start_session(&cc.egui_ctx, &opts.session, scenario.clone());
         let draw = DrawOptions {
             d0: scenario.physics.d0,
             tank_width: scenario.tank.width,
@@ -263,6 +264,7 @@ impl ViewerApp {
             fps: 0.0,
             fps_mark: (Instant::now(), 0),
             screenshot_pending: false,
+            exit_screenshot_requested: false,
             saved: Arc::default(),
             recording: None,
             closing: false,
@@ -272,25 +274,16 @@ impl ViewerApp {
         })
     }
 
-    fn start_session(
-        ctx: &egui::Context,
-        opts: &ViewOptions,
-        scenario: Scenario,
-        file: String,
-    ) -> Session {
+    /// A session whose new frames repaint the window.
+    fn start_session(ctx: &egui::Context, opts: &SessionOptions, scenario: Scenario) -> Session {
         let ctx = ctx.clone();
-        Session::start(
-            scenario,
-            file,
-            &opts.session,
-            Box::new(move || ctx.request_repaint()),
-        )
+        Session::start(scenario, opts, Box::new(move || ctx.request_repaint()))
     }
 
     /// Restarts the solver with the side panel's parameters (and the scenario file there).
     pub fn restart(&mut self, ctx: &egui::Context) {
         match self.build_scenario() {
-            Ok((scenario, file)) => {
+            Ok(scenario) => {
                 self.stop_recording();
                 let _ = self.session.shutdown();
                 let mut opts = self.opts.session.clone();
@@ -299,10 +292,7 @@ impl ViewerApp {
                 self.draw.d0 = scenario.physics.d0;
                 self.draw.vector_spacing = 2.0 * scenario.physics.d0;
                 self.draw.tank_width = scenario.tank.width;
-                self.session = Session::start(scenario, file, &opts, {
-                    let ctx = ctx.clone();
-                    Box::new(move || ctx.request_repaint())
-                });
+                self.session = Self::start_session(ctx, &opts, scenario);
                 self.scrub_back = 0;
                 self.message = None;
             }
@@ -310,7 +300,7 @@ impl ViewerApp {
         }
     }
 
-    fn build_scenario(&mut self) -> anyhow::Result<(Scenario, String)> {
+    fn build_scenario(&mut self) -> anyhow::Result<Scenario> {
         let p = self.params.clone();
         if p.scenario != self.opts.scenario {
             let (s, _) = Scenario::load(&p.scenario)?;
@@ -345,7 +335,7 @@ impl ViewerApp {
             }
         }
         s.validate(&file)?;
-        Ok((s, file))
+        Ok(s)
     }
 
     pub fn set_paused(&mut self, paused: bool) {
@@ -914,7 +904,8 @@ impl eframe::App for ViewerApp {
             || (self.opts.exit_at_end && run_ended)
         {
             match (&self.opts.screenshot, self.screenshot_pending) {
-                (Some(path), false) if !self.screenshot_taken() => {
+                (Some(path), false) if !self.exit_screenshot_requested => {
+                    self.exit_screenshot_requested = true;
                     let path = path.clone();
                     self.request_screenshot(&ctx, path);
                 }
@@ -951,11 +942,6 @@ impl eframe::App for ViewerApp {
 }
 
 impl ViewerApp {
-    fn screenshot_taken(&self) -> bool {
-        matches!(&self.message, Some((_, m)) if m.starts_with("screenshot saved")
-            || m.starts_with("cannot write the screenshot"))
-    }
-
     /// The rates of a scripted run, for measuring: the window's frames per second and the
     /// solver's steps per second.
     fn report(&self) {

@@ -242,7 +242,6 @@ impl Default for SessionOptions {
 /// A running (or finished) solver with the window's feed.
 pub struct Session {
     pub scenario: Scenario,
-    pub file: String,
     pub control: Arc<RunControl>,
     pub feed: Arc<Feed>,
     pub particles: usize,
@@ -253,19 +252,15 @@ pub struct Session {
 impl Session {
     pub fn start(
         scenario: Scenario,
-        file: String,
         opts: &SessionOptions,
         repaint: Box<dyn Fn() + Send + Sync>,
     ) -> Session {
         let setup = scenario.setup();
-        let d0 = scenario.physics.d0;
         let particles = setup.state.particles.len();
-        let axis = 0.5 * scenario.tank.width;
-        let upper = DVec2::new(scenario.tank.width, scenario.tank.height);
         let feed = Arc::new(Feed::new(
             opts.history,
-            (EddySettings::for_d0(d0, axis), upper),
-            d0,
+            EddySettings::for_scenario(&scenario),
+            scenario.physics.d0,
             repaint,
         ));
         let control = Arc::new(RunControl::new());
@@ -285,7 +280,6 @@ impl Session {
         let solver = sim.spawn_controlled(out, control.clone(), opts.threads);
         Session {
             scenario,
-            file,
             control,
             feed,
             particles,
