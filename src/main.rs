@@ -92,7 +92,7 @@ enum Command {
         /// Folder for screenshots and recordings.
         #[arg(long, default_value = "captures")]
         out: PathBuf,
-        /// Solver threads (default: all cores).
+        /// Solver threads (default: all cores but one, which the window draws on).
         #[arg(long)]
         threads: Option<usize>,
         /// Start paused (at the initial state).

@@ -954,11 +954,15 @@ impl ViewerApp {
         if let Some(end) = &d.end {
             // The solver's own clock, as `run` reports it: comparable with a headless run.
             println!(
-                "solver run: {} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step)",
+                "solver run: {} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step, {} threads)",
                 end.steps,
                 end.time,
                 end.wall_seconds,
-                1e3 * end.wall_seconds / end.steps.max(1) as f64
+                1e3 * end.wall_seconds / end.steps.max(1) as f64,
+                self.opts
+                    .session
+                    .threads
+                    .unwrap_or_else(session::default_solver_threads)
             );
         }
         println!(

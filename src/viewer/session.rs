@@ -212,9 +212,24 @@ impl Consumer for FeedConsumer {
     }
 }
 
+/// The window's solver threads unless the user chooses: every core but one, which the
+/// window draws on. The solver's parallel stages wait for their slowest thread, so a
+/// thread that shares its core with the window's drawing (a software renderer is a full
+/// core's work at 30 fps) holds up every step. Measured on two cores, the paper's case to
+/// 0.45 s against a headless run on both: two solver threads beside the window keep
+/// 67–82 % of the headless speed, one keeps 84–85 % (and the window paints faster).
+/// The results are the same on any number of threads.
+pub fn default_solver_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .saturating_sub(1)
+        .max(1)
+}
+
 /// How the window runs its sessions.
 #[derive(Clone, Debug)]
 pub struct SessionOptions {
+    /// Solver threads; `None`: [`default_solver_threads`].
     pub threads: Option<usize>,
     /// Simulated time between the frames the window gets (s).
     pub frame_interval: f64,
@@ -277,7 +292,8 @@ impl Session {
         if let Some(t) = opts.until {
             sim.end_time = t;
         }
-        let solver = sim.spawn_controlled(out, control.clone(), opts.threads);
+        let threads = opts.threads.unwrap_or_else(default_solver_threads);
+        let solver = sim.spawn_controlled(out, control.clone(), Some(threads));
         Session {
             scenario,
             control,
@@ -307,5 +323,18 @@ impl Session {
 impl Drop for Session {
     fn drop(&mut self) {
         let _ = self.shutdown();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::default_solver_threads;
+
+    #[test]
+    fn the_window_leaves_one_core_to_itself_when_there_are_several() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = default_solver_threads();
+        assert!(threads >= 1);
+        assert_eq!(threads, if cores > 1 { cores - 1 } else { 1 });
     }
 }
