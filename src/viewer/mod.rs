@@ -210,6 +210,9 @@ pub struct ViewerApp {
     started: Instant,
     fps: f64,
     fps_mark: (Instant, u64),
+    /// The slowest whole second of painting after the first (which holds the start-up).
+    fps_slowest: Option<f64>,
+    fps_seconds: u32,
     screenshot_pending: bool,
     /// The scripted exit's screenshot (--screenshot) has been asked for.
     exit_screenshot_requested: bool,
@@ -263,6 +266,8 @@ impl ViewerApp {
             started: Instant::now(),
             fps: 0.0,
             fps_mark: (Instant::now(), 0),
+            fps_slowest: None,
+            fps_seconds: 0,
             screenshot_pending: false,
             exit_screenshot_requested: false,
             saved: Arc::default(),
@@ -888,6 +893,10 @@ impl eframe::App for ViewerApp {
         if dt >= 1.0 {
             self.fps = (self.painted_frames - self.fps_mark.1) as f64 / dt;
             self.fps_mark = (now, self.painted_frames);
+            self.fps_seconds += 1;
+            if self.fps_seconds > 1 {
+                self.fps_slowest = Some(self.fps_slowest.map_or(self.fps, |s| s.min(self.fps)));
+            }
         }
         if let Some(result) = self.saved.lock().unwrap().take() {
             self.screenshot_pending = false;
@@ -977,6 +986,9 @@ impl ViewerApp {
                 0.0
             }
         );
+        if let Some(slowest) = self.fps_slowest {
+            println!("window's slowest whole second (after the first): {slowest:.1} fps");
+        }
         if let Some((true, msg)) = &self.message {
             eprintln!("{msg}");
         }
