@@ -138,10 +138,18 @@ impl CellList {
     /// Rebuilds the grid for `pos` and writes the neighbours within `re` into `out`,
     /// in parallel. `pos` must be finite (the solver checks that first).
     pub fn search(&mut self, pos: &[DVec2], re: f64, out: &mut NeighborList) {
+        self.search_first(pos, re, pos.len(), out);
+    }
+
+    /// As [`CellList::search`], but lists the neighbours (among all of `pos`) of the first
+    /// `count` particles only: the viscous step needs the fluid particles' lists and not
+    /// the walls', which are a quarter of the paper's particles.
+    pub fn search_first(&mut self, pos: &[DVec2], re: f64, count: usize, out: &mut NeighborList) {
+        assert!(count <= pos.len());
         self.rebuild(pos, re);
         let re2 = re * re;
         let this = &*self;
-        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..pos.len())
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..count)
             .collect::<Vec<_>>()
             .par_chunks(CHUNK)
             .map(|chunk| {

@@ -376,12 +376,14 @@ impl Solver {
         let re_max = k.max_re();
         let re_pressure = k.number_density.re.max(k.gradient.re).max(k.ppe.re);
 
-        // Neighbours at r_k.
+        // Neighbours at r_k, of the fluid particles only: the explicit step moves nothing
+        // else.
         {
             let work = &mut self.work;
             let pos = &state.particles.pos;
             self.timers.time(Stage::Neighbours, || {
-                work.cells.search(pos, re_max, &mut work.neighbors)
+                work.cells
+                    .search_first(pos, re_max, n_fluid, &mut work.neighbors)
             });
         }
 

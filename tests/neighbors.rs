@@ -66,3 +66,23 @@ fn repeated_searches_reuse_buffers_correctly() {
         assert_eq!(out.sorted(), reference_search(&pos, 0.07));
     }
 }
+
+/// The solver's first search lists the fluid particles' neighbours only (they come first):
+/// each of those lists is the reference's, and the walls get none.
+#[test]
+fn a_search_for_the_first_particles_gives_their_reference_lists() {
+    let mut rng = Lcg(11);
+    let pos: Vec<DVec2> = (0..800)
+        .map(|_| DVec2::new(rng.uniform(), rng.uniform() * 0.5))
+        .collect();
+    let re = 0.06;
+    let full = reference_search(&pos, re);
+    let mut out = NeighborList::default();
+    CellList::default().search_first(&pos, re, 500, &mut out);
+    let out = out.sorted();
+    assert_eq!(out.len(), 500);
+    for i in 0..500 {
+        assert_eq!(out.of(i), full.of(i), "particle {i}");
+    }
+    assert!(out.pair_count() > 0);
+}
