@@ -481,18 +481,23 @@ impl Solver {
             }));
             work.unknown.clear();
             work.unknown.resize(n, NONE);
-            let mut rows = 0u32;
-            for (i, row) in work.unknown.iter_mut().enumerate() {
-                if (kind[i].is_fluid() || work.pressure_wall[i]) && !parts.free_surface[i] {
-                    *row = rows;
-                    rows += 1;
-                }
+            let mut row_ids: Vec<usize> = (0..n)
+                .filter(|&i| {
+                    (kind[i].is_fluid() || work.pressure_wall[i]) && !parts.free_surface[i]
+                })
+                .collect();
+            // Unknowns numbered column by column (columns d0 wide, each bottom to top),
+            // not in particle order: IC(0) drops less with a lexicographic numbering, and
+            // the particles' order drifts from their places as they move (measured on the
+            // paper's case to 0.45 s: 41.8 → 34.6 PCG iterations per step).
+            number_by_columns(&mut row_ids, pos, p.d0);
+            for (r, &i) in row_ids.iter().enumerate() {
+                work.unknown[i] = r as u32;
             }
-            let rows = rows as usize;
+            let rows = row_ids.len();
             let coef = 2.0 * DIM / (k.ppe.lambda0 * k.ppe.n0);
             let in_pressure = |j: usize| kind[j].is_fluid() || work.pressure_wall[j];
             // One row per unknown; built in parallel per fixed chunk, joined in order.
-            let row_ids: Vec<usize> = (0..n).filter(|&i| work.unknown[i] != NONE).collect();
             let built: Vec<RowChunk> = row_ids
                 .par_chunks(256)
                 .map(|chunk| {
@@ -774,4 +779,35 @@ fn check_particles(
         }
     }
     Ok(())
+}
+
+/// Sorts `ids` column by column (columns `d0` wide, from the left), each column from the
+/// bottom up; ties by index, so the order depends on the positions only. A counting sort
+/// over the columns, then a short sort inside each.
+fn number_by_columns(ids: &mut [usize], pos: &[DVec2], d0: f64) {
+    if ids.is_empty() {
+        return;
+    }
+    let x0 = ids.iter().map(|&i| pos[i].x).fold(f64::INFINITY, f64::min);
+    let col = |i: usize| ((pos[i].x - x0) / d0) as usize;
+    let columns = ids.iter().map(|&i| col(i)).max().unwrap_or(0) + 1;
+    let mut start = vec![0usize; columns + 1];
+    for &i in ids.iter() {
+        start[col(i) + 1] += 1;
+    }
+    for c in 0..columns {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut out = vec![0usize; ids.len()];
+    for &i in ids.iter() {
+        let c = col(i);
+        out[fill[c]] = i;
+        fill[c] += 1;
+    }
+    for c in 0..columns {
+        out[start[c]..start[c + 1]]
+            .sort_unstable_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y).then(a.cmp(&b)));
+    }
+    ids.copy_from_slice(&out);
 }

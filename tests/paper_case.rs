@@ -180,11 +180,12 @@ fn nearest<'a>(named: &'a [NamedFrame<'a>], t: f64) -> &'a NamedFrame<'a> {
         .unwrap()
 }
 
-/// The paper (SPEC.md §6): by t = 0.6–0.8 s a second pair B/B′ forms inside A/A′.
-/// NOT PRODUCED by this model and scenario (see README and the issue note): the detector
-/// finds no lasting symmetric pair between A/A′ and the hopper. Kept, not tuned.
+/// The paper (SPEC.md §6): by t = 0.6–0.8 s a second pair B/B′ forms inside A/A′, of
+/// opposite senses to them. Found from 0.71 s (B) and 0.78 s (B′) on, near the surface
+/// beside the hopper's walls (y ≈ 16–20 cm) rather than on the sediment layer. The pair is
+/// weak (circulation about half of A's): with the PPE unknowns numbered in particle order
+/// (a round-off-level difference) the detector, unchanged, found none.
 #[test]
-#[ignore = "the model does not produce B/B′ (README, Figures)"]
 fn a_second_pair_b_forms_inside_a_by_0_8_s() {
     let r = run(
         builtin("gotoh-fredsoe-2000"),
@@ -206,7 +207,18 @@ fn a_second_pair_b_forms_inside_a_by_0_8_s() {
             };
             match (x("A"), x("A'"), x("B"), x("B'")) {
                 (Some(a), Some(a2), Some(b), Some(b2)) => {
-                    a < b && b < HOPPER_X && HOPPER_X < b2 && b2 < a2
+                    let sense = |name: &str| {
+                        f.eddies
+                            .iter()
+                            .find(|(n, _)| *n == name)
+                            .map(|(_, e)| e.circulation.signum())
+                    };
+                    a < b
+                        && b < HOPPER_X
+                        && HOPPER_X < b2
+                        && b2 < a2
+                        && sense("B") == sense("A").map(|s| -s)
+                        && sense("B'") == sense("A'").map(|s| -s)
                 }
                 _ => false,
             }

@@ -14,21 +14,21 @@ fn fluid_counts(f: &Frame) -> (usize, usize) {
     (l, s)
 }
 
-/// The water surface of a frame: the mean height of the free-surface particles of the
-/// upper half, away from the side walls, plus half a particle (each stands for a d0 cell).
-fn water_surface(f: &Frame, d0: f64) -> f64 {
-    let top: Vec<f64> = (0..f.pos.len())
-        .filter(|&i| f.kind[i] == Kind::Liquid && f.free_surface[i] && f.pos[i].y > 0.1)
-        .filter(|&i| f.pos[i].x > 5.0 * d0 && f.pos[i].x < 0.30 - 5.0 * d0)
-        .map(|i| f.pos[i].y)
-        .collect();
-    top.iter().sum::<f64>() / top.len() as f64 + 0.5 * d0
+/// The still-water level of a frame: the liquid's area (each particle stands for a d0 × d0
+/// cell) over the tank's width. It does not depend on which particles the solver flags as
+/// free surface: an estimate from the flagged particles moves 1–3 mm from run to run (a
+/// round-off change in the PPE moved it 2.8 mm), which at 3 cm depth is 10 % of ρgh. The
+/// pressure's zero in the column (a straight-line fit of p over depth) lies within 0.5 mm
+/// of this level (measured).
+fn still_water_level(f: &Frame, d0: f64, width: f64) -> f64 {
+    let liquid = f.kind.iter().filter(|&&k| k == Kind::Liquid).count();
+    liquid as f64 * d0 * d0 / width
 }
 
 /// Hydrostatic column (30 cm × 20 cm, 3 s). Pressure averaged over t ∈ [2, 3] s in
 /// horizontal bands at least 5 d0 from the walls: p(h) = ρ g h within 5 % (the issue's
-/// tolerance), h measured from the water surface of each frame, at depths from 3 d0
-/// (below the surface layer) to 3 d0 above the bottom.
+/// tolerance), h measured from the still-water level, at depths from 3 d0 (below the
+/// surface layer) to 3 d0 above the bottom.
 #[test]
 fn hydrostatic_pressure_is_rho_g_h_and_the_column_stays_put() {
     let r = run(builtin("hydrostatic"), "hydrostatic", None, 2);
@@ -37,7 +37,7 @@ fn hydrostatic_pressure_is_rho_g_h_and_the_column_stays_put() {
     for depth in [0.03, 0.05, 0.08, 0.10, 0.12, 0.15, 0.17] {
         let (mut sum_p, mut sum_h, mut n) = (0.0, 0.0, 0);
         for f in r.frames.iter().filter(|f| f.time >= 2.0) {
-            let surface = water_surface(f, d0);
+            let surface = still_water_level(f, d0, 0.30);
             for i in 0..f.pos.len() {
                 let p = f.pos[i];
                 let h = surface - p.y;
