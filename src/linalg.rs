@@ -123,8 +123,8 @@ impl IncompleteCholesky {
 
     /// z = (L Lᵀ)⁻¹ r. The loops run over row slices (no index checks inside a row); the
     /// arithmetic and its order are those of plain index loops. (Multiplying by stored
-    /// reciprocals of L_ii saves 15 % of the solve, measured, but changes the last bits,
-    /// and the hydrostatic test's shallowest depth moved from +4 % to −6 % with them.)
+    /// reciprocals of L_ii saved 15 % of the solve with the unknowns in particle order, and
+    /// 2–5 % once they are numbered by columns (measured): not worth the changed bits.)
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         let n = r.len();
         // Forward: L y = r.
