@@ -58,7 +58,9 @@ fn paper_case_step(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(20);
+    // No plots: criterion's plotters backend panics on a machine without its fonts
+    // (FontUnavailable), and the numbers are what the README reports.
+    config = Criterion::default().sample_size(20).without_plots();
     targets = paper_case_step
 }
 criterion_main!(benches);
