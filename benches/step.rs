@@ -41,6 +41,19 @@ fn paper_case_step(c: &mut Criterion) {
             solve_pcg(&a, &rhs, &mut x, &settings).unwrap()
         })
     });
+    let envelope = PcgSettings {
+        preconditioner: Preconditioner::EnvelopeCholesky,
+        ..settings
+    };
+    c.bench_function(
+        "paper case PPE: PCG with the envelope Cholesky factor, from zero",
+        |b| {
+            b.iter(|| {
+                let mut x = vec![0.0; rhs.len()];
+                solve_pcg(&a, &rhs, &mut x, &envelope).unwrap()
+            })
+        },
+    );
     let csc = CscMatrix::from(&a);
     c.bench_function("paper case PPE: nalgebra-sparse CscCholesky", |b| {
         b.iter(|| {

@@ -22,6 +22,12 @@ pub enum Preconditioner {
     ModifiedIncompleteCholesky,
     /// The diagonal.
     Jacobi,
+    /// The complete Cholesky factor L Lᵀ = A in A's envelope (profile, "skyline") storage:
+    /// row i of L is stored densely from its first nonzero column to the diagonal, which
+    /// holds all of the factor's fill. Its cost is Σ wᵢ²/2 for envelope widths wᵢ, so it
+    /// pays where the unknowns are numbered with a narrow envelope (the solver numbers the
+    /// PPE's column by column); PCG then stops after one or two iterations.
+    EnvelopeCholesky,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -50,6 +56,10 @@ pub enum PcgError {
     },
     #[error("conjugate gradient broke down (pᵀAp = {0:.3e}): the matrix is not positive definite")]
     Breakdown(f64),
+    #[error(
+        "Cholesky factor broke down at row {row} (pivot {pivot:.3e}): the matrix is not positive definite"
+    )]
+    FactorBreakdown { row: usize, pivot: f64 },
 }
 
 /// The lower triangle L of an IC(0) factorisation A ≈ L Lᵀ, in compressed rows with the
@@ -231,8 +241,166 @@ impl ModifiedIncompleteCholesky {
     }
 }
 
+/// The complete Cholesky factor in envelope storage (see
+/// [`Preconditioner::EnvelopeCholesky`]).
+struct EnvelopeCholesky {
+    /// First column of each row's envelope.
+    first: Vec<usize>,
+    /// Start of each row in `vals`; row i holds L[i, first[i]..=i].
+    start: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+impl EnvelopeCholesky {
+    fn factor(a: &CsrMatrix<f64>) -> Result<Self, PcgError> {
+        let n = a.nrows();
+        let (ao, ac, av) = (a.row_offsets(), a.col_indices(), a.values());
+        let first: Vec<usize> = (0..n)
+            .map(|i| ac[ao[i]..ao[i + 1]].first().map_or(i, |&c| c.min(i)))
+            .collect();
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for i in 0..n {
+            start.push(start[i] + i - first[i] + 1);
+        }
+        let mut vals = vec![0.0; start[n]];
+        for i in 0..n {
+            for idx in ao[i]..ao[i + 1] {
+                let c = ac[idx];
+                if c <= i {
+                    vals[start[i] + c - first[i]] = av[idx];
+                }
+            }
+        }
+        factor_rows(&first, &start, &mut vals)?;
+        Ok(Self { first, start, vals })
+    }
+
+    /// z = (L Lᵀ)⁻¹ r.
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let n = r.len();
+        for i in 0..n {
+            let (fi, si, ei) = (self.first[i], self.start[i], self.start[i + 1] - 1);
+            let dot = dot4(&self.vals[si..ei], &z[fi..i]);
+            z[i] = (r[i] - dot) / self.vals[ei];
+        }
+        for i in (0..n).rev() {
+            let (fi, si, ei) = (self.first[i], self.start[i], self.start[i + 1] - 1);
+            z[i] /= self.vals[ei];
+            let zi = z[i];
+            for (zk, l) in z[fi..i].iter_mut().zip(&self.vals[si..ei]) {
+                *zk -= l * zi;
+            }
+        }
+    }
+}
+
+/// Σ aᵢbᵢ with four running sums (lanes i mod 4), then (s₀ + s₁) + (s₂ + s₃) + the tail:
+/// a single running sum makes each multiply-add wait for the one before. [`dot4_avx2`]
+/// does exactly these operations four lanes at a time (Rust fuses no multiply-add), so
+/// both give the same bits.
+#[inline(always)]
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + tail
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn dot4_avx2(a: &[f64], b: &[f64]) -> f64 {
+    use std::arch::x86_64::*;
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut k = 0;
+    let mut acc = _mm256_setzero_pd();
+    while k + 4 <= n {
+        // SAFETY: k + 4 <= n = the length of both slices.
+        let (x, y) = unsafe {
+            (
+                _mm256_loadu_pd(a.as_ptr().add(k)),
+                _mm256_loadu_pd(b.as_ptr().add(k)),
+            )
+        };
+        acc = _mm256_add_pd(acc, _mm256_mul_pd(x, y));
+        k += 4;
+    }
+    let mut lanes = [0.0f64; 4];
+    // SAFETY: `lanes` holds four f64.
+    unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), acc) };
+    let mut tail = 0.0;
+    for (x, y) in a[k..].iter().zip(&b[k..]) {
+        tail += x * y;
+    }
+    ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) + tail
+}
+
+/// The row loop of [`EnvelopeCholesky::factor`], built twice: for generic x86-64 and,
+/// chosen at run time, with AVX2 (four lanes per instruction); the same bits either way.
+fn factor_rows(first: &[usize], start: &[usize], vals: &mut [f64]) -> Result<(), PcgError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2 (checked just above).
+        return unsafe { factor_rows_avx2(first, start, vals) };
+    }
+    factor_rows_body(first, start, vals, dot4)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn factor_rows_avx2(first: &[usize], start: &[usize], vals: &mut [f64]) -> Result<(), PcgError> {
+    // SAFETY (of the calls inside): this function runs only where AVX2 is present.
+    factor_rows_body(first, start, vals, |a, b| dot4_avx2(a, b))
+}
+
+#[inline(always)]
+fn factor_rows_body(
+    first: &[usize],
+    start: &[usize],
+    vals: &mut [f64],
+    dot: impl Fn(&[f64], &[f64]) -> f64,
+) -> Result<(), PcgError> {
+    let n = first.len();
+    let mut inv_diag = vec![0.0; n];
+    // L_ij = (a_ij − Σ_{k<j} L_ik L_jk) / L_jj for j < i, then L_ii, row by row; the rows
+    // j that row i reads lie just before it, in cache. (Measured slower: column by column,
+    // and two rows interleaved.)
+    for i in 0..n {
+        let (fi, si) = (first[i], start[i]);
+        let (done, row) = vals.split_at_mut(si);
+        let row = &mut row[..i - fi + 1];
+        for j in fi..i {
+            let (fj, sj) = (first[j], start[j]);
+            let k0 = fi.max(fj);
+            let d = dot(&row[k0 - fi..j - fi], &done[sj + k0 - fj..sj + j - fj]);
+            row[j - fi] = (row[j - fi] - d) * inv_diag[j];
+        }
+        let pivot = row[i - fi] - dot(&row[..i - fi], &row[..i - fi]);
+        if !(pivot > 0.0 && pivot.is_finite()) {
+            return Err(PcgError::FactorBreakdown { row: i, pivot });
+        }
+        row[i - fi] = pivot.sqrt();
+        inv_diag[i] = 1.0 / row[i - fi];
+    }
+    Ok(())
+}
+
 enum Precond {
     Ic(IncompleteCholesky),
+    Envelope(EnvelopeCholesky),
     Mic(ModifiedIncompleteCholesky),
     Jacobi(Vec<f64>),
 }
@@ -241,6 +409,7 @@ impl Precond {
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         match self {
             Precond::Ic(ic) => ic.apply(r, z),
+            Precond::Envelope(ch) => ch.apply(r, z),
             Precond::Mic(mic) => mic.apply(r, z),
             Precond::Jacobi(inv) => {
                 for ((z, r), d) in z.iter_mut().zip(r).zip(inv) {
@@ -302,6 +471,7 @@ pub fn solve_pcg(
     }
     let precond = match settings.preconditioner {
         Preconditioner::IncompleteCholesky => Precond::Ic(IncompleteCholesky::factor(a)),
+        Preconditioner::EnvelopeCholesky => Precond::Envelope(EnvelopeCholesky::factor(a)?),
         Preconditioner::ModifiedIncompleteCholesky => {
             Precond::Mic(ModifiedIncompleteCholesky::factor(a))
         }

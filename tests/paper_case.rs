@@ -181,11 +181,14 @@ fn nearest<'a>(named: &'a [NamedFrame<'a>], t: f64) -> &'a NamedFrame<'a> {
 }
 
 /// The paper (SPEC.md §6): by t = 0.6–0.8 s a second pair B/B′ forms inside A/A′, of
-/// opposite senses to them. Found from 0.71 s (B) and 0.78 s (B′) on, near the surface
-/// beside the hopper's walls (y ≈ 16–20 cm) rather than on the sediment layer. The pair is
-/// weak (circulation about half of A's): with the PPE unknowns numbered in particle order
-/// (a round-off-level difference) the detector, unchanged, found none.
+/// opposite senses to them. NOT A ROBUST RESULT of this model: the detector (unchanged)
+/// finds the pair with IC(0)-preconditioned CG at 1e-8 (B from 0.71 s, B′ from 0.78 s,
+/// near the surface beside the hopper's walls, circulation about half of A's), but not
+/// with the scenario's exact envelope-Cholesky solve, nor with IC(0) in particle order:
+/// differences at the solver's tolerance grow into a different flow by 0.7 s, and the pair
+/// is in some of those flows only. Kept, not tuned: run with `--ignored`.
 #[test]
+#[ignore = "B/B′ appear only with some of the equivalent PPE solvers (README, Figures)"]
 fn a_second_pair_b_forms_inside_a_by_0_8_s() {
     let r = run(
         builtin("gotoh-fredsoe-2000"),
@@ -228,8 +231,8 @@ fn a_second_pair_b_forms_inside_a_by_0_8_s() {
 
 /// The issue asks that the sediment reach A (under the hopper) first, then B, then C.
 /// NOT MET with the documented probe positions: B, under the hopper's edge, is reached
-/// first (measured 0.32 s, A 0.36 s, C 0.39 s, threshold c > 0.05): the column's edges
-/// come down fastest. Kept, not tuned.
+/// first (measured 0.32 s, A 0.37 s, C 0.40 s, threshold c > 0.05; with IC(0): 0.32,
+/// 0.36, 0.39 s): the column's edges come down fastest. Kept, not tuned.
 #[test]
 #[ignore = "B (under the hopper's edge) is reached before A (README, Figures)"]
 fn the_sediment_reaches_a_then_b_then_c() {

@@ -42,6 +42,7 @@ fn pcg_matches_a_dense_cholesky_solve() {
         Preconditioner::IncompleteCholesky,
         Preconditioner::ModifiedIncompleteCholesky,
         Preconditioner::Jacobi,
+        Preconditioner::EnvelopeCholesky,
     ] {
         let mut x = vec![0.0; n];
         let s = PcgSettings {
@@ -112,4 +113,48 @@ fn too_few_iterations_is_a_clear_error() {
     let err = solve_pcg(&a, &b, &mut x, &s).unwrap_err();
     assert!(matches!(err, PcgError::NotConverged { iterations: 2, .. }));
     assert!(err.to_string().contains("did not converge"));
+}
+
+/// The envelope Cholesky factor is complete: PCG with it converges in one iteration (two
+/// at most, for round-off), on a 5-point grid numbered row by row (envelope m).
+#[test]
+fn the_envelope_cholesky_factor_solves_in_one_or_two_iterations() {
+    let (a, dense) = ppe_like(25);
+    let b: Vec<f64> = (0..a.nrows()).map(|i| (i % 7) as f64 - 3.0).collect();
+    let exact = dense
+        .cholesky()
+        .unwrap()
+        .solve(&DVector::from_vec(b.clone()));
+    let mut x = vec![0.0; a.nrows()];
+    let s = PcgSettings {
+        tolerance: 1e-10,
+        max_iterations: 10,
+        preconditioner: Preconditioner::EnvelopeCholesky,
+    };
+    let report = solve_pcg(&a, &b, &mut x, &s).unwrap();
+    assert!(report.iterations <= 2, "{} iterations", report.iterations);
+    let err = (DVector::from_vec(x) - &exact).norm() / exact.norm();
+    assert!(err < 1e-10, "relative error {err}");
+}
+
+/// A matrix that is not positive definite stops the factorisation with the row named.
+#[test]
+fn an_indefinite_matrix_is_a_clear_error_for_the_envelope_factor() {
+    let mut coo = CooMatrix::new(2, 2);
+    for (r, c, v) in [(0, 0, 1.0), (0, 1, 2.0), (1, 0, 2.0), (1, 1, 1.0)] {
+        coo.push(r, c, v);
+    }
+    let a = CsrMatrix::from(&coo);
+    let mut x = vec![0.0; 2];
+    let s = PcgSettings {
+        tolerance: 1e-10,
+        max_iterations: 10,
+        preconditioner: Preconditioner::EnvelopeCholesky,
+    };
+    let err = solve_pcg(&a, &[1.0, 1.0], &mut x, &s).unwrap_err();
+    assert!(
+        matches!(err, PcgError::FactorBreakdown { row: 1, .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("not positive definite"));
 }
