@@ -159,18 +159,24 @@ impl CellList {
                     let start = found.len();
                     let pi = pos[i];
                     let (cx, cy) = this.cell_coords(pi);
+                    let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(this.nx - 1));
                     for y in cy.saturating_sub(1)..=(cy + 1).min(this.ny - 1) {
-                        for x in cx.saturating_sub(1)..=(cx + 1).min(this.nx - 1) {
-                            let c = y * this.nx + x;
-                            let range =
-                                this.cell_start[c] as usize..this.cell_start[c + 1] as usize;
-                            let ids = &this.sorted[range.clone()];
-                            for (&j, &pj) in ids.iter().zip(&this.sorted_pos[range]) {
-                                if (pj - pi).length_squared() <= re2 && j as usize != i {
-                                    found.push(j);
-                                }
-                            }
+                        // The three cells of a row are neighbours in cell order, so their
+                        // particles are one contiguous run.
+                        let (c0, c1) = (y * this.nx + x0, y * this.nx + x1);
+                        let range =
+                            this.cell_start[c0] as usize..this.cell_start[c1 + 1] as usize;
+                        let ids = &this.sorted[range.clone()];
+                        // Branch-free: every candidate is written, and the length moves on
+                        // only for a neighbour (a hit is a coin toss for the branch
+                        // predictor: about a third of the candidates are neighbours).
+                        let mut len = found.len();
+                        found.resize(len + ids.len(), 0);
+                        for (&j, &pj) in ids.iter().zip(&this.sorted_pos[range]) {
+                            found[len] = j;
+                            len += ((pj - pi).length_squared() <= re2 && j as usize != i) as usize;
                         }
+                        found.truncate(len);
                     }
                     counts.push((found.len() - start) as u32);
                 }
