@@ -164,8 +164,7 @@ impl CellList {
                         // The three cells of a row are neighbours in cell order, so their
                         // particles are one contiguous run.
                         let (c0, c1) = (y * this.nx + x0, y * this.nx + x1);
-                        let range =
-                            this.cell_start[c0] as usize..this.cell_start[c1 + 1] as usize;
+                        let range = this.cell_start[c0] as usize..this.cell_start[c1 + 1] as usize;
                         let ids = &this.sorted[range.clone()];
                         // Branch-free: every candidate is written, and the length moves on
                         // only for a neighbour (a hit is a coin toss for the branch

@@ -33,3 +33,38 @@ pub fn concentration_at(
 pub fn mixture_viscosity(nu: f64, density_ratio: f64, c: f64) -> f64 {
     nu / (1.0 + density_ratio * c).sqrt()
 }
+
+/// Eq. (22)'s concentration and the viscous Laplacian ⟨∇²u⟩_i in one pass over the same
+/// neighbours (both use the viscous radius): each weight is computed once. The sums run in
+/// the same order as [`concentration_at`] and [`crate::operators::laplacian_vector`], so
+/// the results are theirs to the last bit (tested). `is_fluid`/`is_solid` give each
+/// neighbour's phase; a particle without fluid neighbours keeps `own` as its
+/// concentration.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn concentration_and_viscous_laplacian(
+    i: usize,
+    neighbors: &[u32],
+    pos: &[DVec2],
+    vel: &[DVec2],
+    phase_of: impl Fn(usize) -> Option<bool>,
+    own: f64,
+    k: &crate::kernel::LatticeConstants,
+) -> (f64, DVec2) {
+    let (pi, ui) = (pos[i], vel[i]);
+    let (mut solid, mut all) = (0.0, 0.0);
+    let mut sum = DVec2::ZERO;
+    for &j in neighbors {
+        let j = j as usize;
+        let w = weight((pos[j] - pi).length(), k.re);
+        sum += (vel[j] - ui) * w;
+        if let Some(is_solid) = phase_of(j) {
+            all += w;
+            if is_solid {
+                solid += w;
+            }
+        }
+    }
+    let c = if all > 0.0 { solid / all } else { own };
+    (c, 2.0 * crate::operators::DIM / (k.lambda0 * k.n0) * sum)
+}

@@ -7,7 +7,7 @@
 use crate::geometry::{CellList, NeighborList};
 use crate::kernel::{KernelSet, weight};
 use crate::linalg::{PcgError, PcgReport, PcgSettings, solve_pcg};
-use crate::mixture::{concentration_at, mixture_viscosity};
+use crate::mixture::{concentration_and_viscous_laplacian, concentration_at, mixture_viscosity};
 use crate::operators::{self, DIM};
 use crate::pipeline::{Stage, StageTimers};
 use glam::DVec2;
@@ -400,29 +400,27 @@ impl Solver {
             let ratio = p.density_solid / p.density_liquid;
             let kind = &parts.kind;
             let (pos, vel) = (&parts.pos, &parts.vel);
-            parts.concentration[..n_fluid]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(i, c)| {
-                    let own = if kind[i] == Kind::Solid { 1.0 } else { 0.0 };
-                    *c = concentration_at(
-                        pos[i],
-                        nb.of(i).iter().map(|&j| j as usize),
-                        pos,
-                        |j| kind[j].is_fluid().then(|| kind[j] == Kind::Solid),
-                        k.viscous.re,
-                    )
-                    .unwrap_or(own);
-                });
-            let conc = &parts.concentration;
+            // Eq. (22)'s concentration c_i, then u* = u + Δt (ν_mix(c_i) ∇²u + g), in one
+            // pass: both use the viscous radius.
             vel_star.clear();
             vel_star.extend_from_slice(vel);
-            vel_star[..n_fluid]
+            parts.concentration[..n_fluid]
                 .par_iter_mut()
+                .zip(vel_star[..n_fluid].par_iter_mut())
                 .enumerate()
-                .for_each(|(i, u)| {
-                    let nu = mixture_viscosity(p.viscosity, ratio, conc[i]);
-                    let lap = operators::laplacian_vector(i, nb.of(i), pos, vel, &k.viscous);
+                .for_each(|(i, (c, u))| {
+                    let own = if kind[i] == Kind::Solid { 1.0 } else { 0.0 };
+                    let (ci, lap) = concentration_and_viscous_laplacian(
+                        i,
+                        nb.of(i),
+                        pos,
+                        vel,
+                        |j| kind[j].is_fluid().then(|| kind[j] == Kind::Solid),
+                        own,
+                        &k.viscous,
+                    );
+                    *c = ci;
+                    let nu = mixture_viscosity(p.viscosity, ratio, ci);
                     *u += dt * (nu * lap + p.gravity);
                 });
             pos_star.clear();

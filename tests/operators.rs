@@ -140,3 +140,52 @@ fn number_density_at_the_lattice_centre_is_n0() {
     let n = operators::number_density(0, &nb, &pos, &k);
     assert!((n - k.n0).abs() < 1e-12);
 }
+
+/// The solver's fused pass (concentration and viscous Laplacian over one neighbour list)
+/// gives exactly what eq. (22)'s concentration and the vector Laplacian give separately,
+/// on a jittered layout with a mix of solid, liquid and wall neighbours.
+#[test]
+fn the_fused_concentration_and_laplacian_equal_the_separate_operators_bit_for_bit() {
+    use sediment_mps::mixture::{concentration_and_viscous_laplacian, concentration_at};
+    let d0 = 0.01;
+    let k = LatticeConstants::square_lattice(d0, 3.1 * d0);
+    let mut state = 12345u64;
+    let mut rnd = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut pos = Vec::new();
+    for i in -4..=4 {
+        for j in -4..=4 {
+            pos.push(DVec2::new(i as f64 + 0.3 * rnd(), j as f64 + 0.3 * rnd()) * d0);
+        }
+    }
+    let vel: Vec<DVec2> = pos.iter().map(|_| DVec2::new(rnd(), rnd())).collect();
+    // Phase per particle: solid, liquid or wall (None), in a fixed pattern.
+    let phase = |j: usize| match j % 3 {
+        0 => Some(true),
+        1 => Some(false),
+        _ => None,
+    };
+    let centre = 40;
+    let nb: Vec<u32> = (0..pos.len())
+        .filter(|&j| j != centre && (pos[j] - pos[centre]).length() <= k.re)
+        .map(|j| j as u32)
+        .collect();
+    assert!(nb.len() > 20);
+    let (c, lap) = concentration_and_viscous_laplacian(centre, &nb, &pos, &vel, phase, 0.0, &k);
+    let c_ref = concentration_at(
+        pos[centre],
+        nb.iter().map(|&j| j as usize),
+        &pos,
+        phase,
+        k.re,
+    )
+    .unwrap();
+    let lap_ref = operators::laplacian_vector(centre, &nb, &pos, &vel, &k);
+    assert_eq!(c.to_bits(), c_ref.to_bits());
+    assert_eq!(lap.x.to_bits(), lap_ref.x.to_bits());
+    assert_eq!(lap.y.to_bits(), lap_ref.y.to_bits());
+}
