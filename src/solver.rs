@@ -503,6 +503,7 @@ impl Solver {
                     let mut cols = Vec::with_capacity(chunk.len() * 32);
                     let mut vals = Vec::with_capacity(chunk.len() * 32);
                     let mut rhs = Vec::with_capacity(chunk.len());
+                    let mut entries: Vec<(u32, f64)> = Vec::with_capacity(32);
                     for &i in chunk {
                         let rho = p.density(kind[i]);
                         let row_i = work.unknown[i] as usize;
@@ -514,6 +515,7 @@ impl Solver {
                             PpeDensity::PairMean => 1.0,
                         };
                         let mut diag = scale * p.stabilization.compressibility / (dt * dt);
+                        entries.clear();
                         for &j in nb.of(i) {
                             let j = j as usize;
                             if !in_pressure(j) {
@@ -530,22 +532,16 @@ impl Solver {
                             diag += a;
                             let row_j = work.unknown[j];
                             if row_j != NONE {
-                                cols.push(row_j as usize);
-                                vals.push(-a);
+                                entries.push((row_j, -a));
                             }
                         }
-                        cols.push(row_i);
-                        vals.push(diag);
+                        entries.push((row_i as u32, diag));
                         // Columns in ascending order, as compressed rows require; the
-                        // neighbour lists come in cell order. Rows are short: insertion sort.
-                        for a in start + 1..cols.len() {
-                            let mut b = a;
-                            while b > start && cols[b - 1] > cols[b] {
-                                cols.swap(b - 1, b);
-                                vals.swap(b - 1, b);
-                                b -= 1;
-                            }
-                        }
+                        // neighbour lists come in cell order. Columns are distinct, so the
+                        // order is the same for any sort.
+                        entries.sort_unstable_by_key(|e| e.0);
+                        cols.extend(entries.iter().map(|e| e.0 as usize));
+                        vals.extend(entries.iter().map(|e| e.1));
                         counts.push(cols.len() - start);
                         let n_star = parts.number_density[i];
                         rhs.push(
