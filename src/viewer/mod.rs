@@ -237,6 +237,13 @@ impl ViewerApp {
         paint::install(rs);
         let info = rs.adapter.get_info();
         let adapter = format!("{} ({:?}, {:?})", info.name, info.backend, rs.target_format);
+        // On a software renderer (llvmpipe, lavapipe) egui's feathering, a thin
+        // anti-aliasing strip along every edge, is a fifth of each paint (measured: 27 →
+        // 22 ms of processor time per frame); the window needs that time to hold 30 fps
+        // while the solver makes some 20 frames a second. GPUs keep it.
+        if info.device_type == eframe::wgpu::DeviceType::Cpu {
+            cc.egui_ctx.tessellation_options_mut(|o| o.feathering = false);
+        }
         let params = Parameters::of(&opts.scenario, &scenario);
         let session = Self::start_session(&cc.egui_ctx, &opts.session, scenario.clone());
         let draw = DrawOptions {
