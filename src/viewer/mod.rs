@@ -242,7 +242,8 @@ impl ViewerApp {
         // 22 ms of processor time per frame); the window needs that time to hold 30 fps
         // while the solver makes some 20 frames a second. GPUs keep it.
         if info.device_type == eframe::wgpu::DeviceType::Cpu {
-            cc.egui_ctx.tessellation_options_mut(|o| o.feathering = false);
+            cc.egui_ctx
+                .tessellation_options_mut(|o| o.feathering = false);
         }
         let params = Parameters::of(&opts.scenario, &scenario);
         let session = Self::start_session(&cc.egui_ctx, &opts.session, scenario.clone());
