@@ -6,6 +6,14 @@ use plotters::prelude::*;
 use std::io::Write;
 use std::path::Path;
 
+/// The probe series' colours, in probe order, for fig4.png and the window's plot alike.
+pub const SERIES_RGB: [(u8, u8, u8); 4] = [
+    (31, 119, 180),
+    (214, 39, 40),
+    (44, 160, 44),
+    (148, 103, 189),
+];
+
 /// One probe's series: name and (time s, concentration) samples.
 pub struct Series {
     pub name: String,
@@ -72,14 +80,8 @@ pub fn concentration_figure(
             .axis_desc_style(("sans-serif", 18))
             .label_style(("sans-serif", 15))
             .draw()?;
-        let colors = [
-            RGBColor(31, 119, 180),
-            RGBColor(214, 39, 40),
-            RGBColor(44, 160, 44),
-            RGBColor(148, 103, 189),
-        ];
-        for (s, color) in series.iter().zip(colors.iter().cycle()) {
-            let color = *color;
+        for (s, &(r, g, b)) in series.iter().zip(SERIES_RGB.iter().cycle()) {
+            let color = RGBColor(r, g, b);
             chart
                 .draw_series(LineSeries::new(
                     s.points.iter().copied(),

@@ -619,8 +619,11 @@ impl ViewerApp {
             .include_y(1.0)
             .x_axis_label("t (s)")
             .show(ui, |p| {
-                for (name, pts) in &series.probes {
-                    p.line(Line::new(name.clone(), thin(pts)));
+                let colors = crate::plot::SERIES_RGB.iter().cycle();
+                for ((name, pts), &(r, g, b)) in series.probes.iter().zip(colors) {
+                    p.line(
+                        Line::new(name.clone(), thin(pts)).color(egui::Color32::from_rgb(r, g, b)),
+                    );
                 }
             });
         for (title, pts, unit) in [
