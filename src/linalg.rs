@@ -362,7 +362,7 @@ fn factor_rows(first: &[usize], start: &[usize], vals: &mut [f64]) -> Result<(),
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn factor_rows_avx2(first: &[usize], start: &[usize], vals: &mut [f64]) -> Result<(), PcgError> {
-    // SAFETY (of the calls inside): this function runs only where AVX2 is present.
+    // The closure inherits this function's AVX2, so `dot4_avx2` inlines into the loop.
     factor_rows_body(first, start, vals, |a, b| dot4_avx2(a, b))
 }
 
@@ -527,4 +527,33 @@ pub fn solve_pcg(
         iterations: settings.max_iterations,
         relative_residual: r_norm / b_norm,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 dot product gives the generic one's bits, for every tail length.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_dot_product_has_the_generic_ones_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this processor: nothing to compare");
+            return;
+        }
+        let mut state = 7u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e3
+        };
+        for n in 0..40 {
+            let a: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            let b: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            // SAFETY: the processor has AVX2 (checked above).
+            let fast = unsafe { dot4_avx2(&a, &b) };
+            assert_eq!(fast.to_bits(), dot4(&a, &b).to_bits(), "n = {n}");
+        }
+    }
 }
