@@ -3,7 +3,6 @@
 // them: the display refreshes faster than the solver makes frames) only copies it.
 
 @group(0) @binding(0) var source: texture_2d<f32>;
-@group(0) @binding(1) var source_sampler: sampler;
 
 struct BlitOut {
     @builtin(position) clip: vec4<f32>,

@@ -37,8 +37,8 @@ pub fn mixture_viscosity(nu: f64, density_ratio: f64, c: f64) -> f64 {
 /// Eq. (22)'s concentration and the viscous Laplacian ⟨∇²u⟩_i in one pass over the same
 /// neighbours (both use the viscous radius): each weight is computed once. The sums run in
 /// the same order as [`concentration_at`] and [`crate::operators::laplacian_vector`], so
-/// the results are theirs to the last bit (tested). `is_fluid`/`is_solid` give each
-/// neighbour's phase; a particle without fluid neighbours keeps `own` as its
+/// the results are theirs to the last bit (tested). `phase_of` is as for
+/// [`concentration_at`]; a particle without fluid neighbours keeps `own` as its
 /// concentration.
 #[allow(clippy::too_many_arguments)]
 #[inline]

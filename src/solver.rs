@@ -487,7 +487,8 @@ impl Solver {
             // Unknowns numbered column by column (columns d0 wide, each bottom to top),
             // not in particle order: IC(0) drops less with a lexicographic numbering, and
             // the particles' order drifts from their places as they move (measured on the
-            // paper's case to 0.45 s: 41.8 → 34.6 PCG iterations per step).
+            // paper's case to 0.45 s: 41.8 → 35.4 IC(0) iterations per step); and the
+            // envelope Cholesky factor's envelope is then about twice the water depth.
             number_by_columns(&mut row_ids, pos, p.d0);
             for (r, &i) in row_ids.iter().enumerate() {
                 work.unknown[i] = r as u32;

@@ -18,7 +18,6 @@ pub struct ViewRenderer {
     format: wgpu::TextureFormat,
     blit: wgpu::RenderPipeline,
     blit_layout: wgpu::BindGroupLayout,
-    sampler: wgpu::Sampler,
     /// The scene drawn into `target`, and the bind group that reads it.
     cached: Option<Cached>,
 }
@@ -46,24 +45,16 @@ pub fn install(render_state: &egui_wgpu::RenderState) {
     });
     let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("blit"),
-        entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
             },
-            wgpu::BindGroupLayoutEntry {
-                binding: 1,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
-        ],
+            count: None,
+        }],
     });
     let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("blit"),
@@ -96,11 +87,6 @@ pub fn install(render_state: &egui_wgpu::RenderState) {
         multiview_mask: None,
         cache: None,
     });
-    // Nearest: the texture has the view's size, so each pixel maps onto one texel.
-    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("blit"),
-        ..Default::default()
-    });
     render_state
         .renderer
         .write()
@@ -110,7 +96,6 @@ pub fn install(render_state: &egui_wgpu::RenderState) {
             format,
             blit,
             blit_layout,
-            sampler,
             cached: None,
         });
 }
@@ -148,16 +133,10 @@ impl ViewRenderer {
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("blit"),
             layout: &self.blit_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
-            ],
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&view),
+            }],
         });
         self.cached = Some(Cached {
             scene: scene.clone(),
