@@ -85,6 +85,83 @@ pub fn gradient(
     DIM / k.n0 * sum
 }
 
+/// The gradient with Khayyer & Gotoh's (2011) corrective matrix:
+/// C_i (1/n0) Σ_j (p_j − p_i) r_ij/|r_ij|² w, C_i = [(1/n0) Σ_j w r_ij ⊗ r_ij / |r_ij|²]⁻¹,
+/// over the neighbours `keep` admits. Exact for a linear field on any arrangement. Where
+/// the neighbourhood is too one-sided for C_i to be well conditioned (a lone particle, a
+/// splash), it falls back to the lattice's C = D0 I, the plain model.
+#[inline]
+pub fn corrected_gradient(
+    i: usize,
+    neighbors: &[u32],
+    pos: &[DVec2],
+    p: &[f64],
+    k: &LatticeConstants,
+    keep: impl Fn(usize) -> bool,
+) -> DVec2 {
+    let pi = pos[i];
+    let mut sum = DVec2::ZERO;
+    let (mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0);
+    for &j in neighbors {
+        let j = j as usize;
+        if !keep(j) {
+            continue;
+        }
+        let rij = pos[j] - pi;
+        let r2 = rij.length_squared();
+        let w = weight(r2.sqrt(), k.re);
+        if w > 0.0 {
+            sum += rij * ((p[j] - p[i]) * w / r2);
+            let ww = w / r2;
+            mxx += ww * rij.x * rij.x;
+            mxy += ww * rij.x * rij.y;
+            myy += ww * rij.y * rij.y;
+        }
+    }
+    let (mxx, mxy, myy) = (mxx / k.n0, mxy / k.n0, myy / k.n0);
+    let det = mxx * myy - mxy * mxy;
+    // On the lattice M = I/D0, det = 1/D0²; below a quarter of that, do not invert.
+    if det < 0.25 / (DIM * DIM) {
+        return DIM / k.n0 * sum;
+    }
+    let s = sum / k.n0;
+    DVec2::new(myy * s.x - mxy * s.y, -mxy * s.x + mxx * s.y) / det
+}
+
+/// (14) with p̂_i over the dynamic pressure: p̂_i = min(p_i, min_j (p_j − ρ_i g·r_ij)) over
+/// the neighbours `keep` admits, (D0/n0) Σ_j (p_j − p̂_i) r_ij/|r_ij|² w. That is the plain
+/// difference plus the repulsion (p_i − p̂_i) Σ_j r_ij w/|r_ij|², which vanishes for a
+/// hydrostatic pressure ∇p = ρ_i g on any arrangement. `rho_g` is ρ_i g.
+#[inline]
+pub fn min_dynamic_gradient(
+    i: usize,
+    neighbors: &[u32],
+    pos: &[DVec2],
+    p: &[f64],
+    rho_g: DVec2,
+    k: &LatticeConstants,
+    keep: impl Fn(usize) -> bool,
+) -> DVec2 {
+    let pi = p[i];
+    let (mut plain, mut spread) = (DVec2::ZERO, DVec2::ZERO);
+    let mut p_hat = pi;
+    for &j in neighbors {
+        let j = j as usize;
+        if !keep(j) {
+            continue;
+        }
+        let rij = pos[j] - pos[i];
+        let r2 = rij.length_squared();
+        let w = weight(r2.sqrt(), k.re);
+        if w > 0.0 {
+            plain += rij * ((p[j] - pi) * w / r2);
+            spread += rij * (w / r2);
+            p_hat = p_hat.min(p[j] - rho_g.dot(rij));
+        }
+    }
+    DIM / k.n0 * (plain + (pi - p_hat) * spread)
+}
+
 /// ⟨∇·u⟩_i = (D0 / n0) Σ_j (u_j − u_i)·r_ij / |r_ij|² w(|r_ij|).
 #[inline]
 pub fn divergence(

@@ -203,3 +203,76 @@ fn divergence_of_a_linear_field_is_exact_in_a_full_neighbourhood() {
     let div = operators::divergence(0, &nb, &pos, &u, &k);
     assert!((div - (3.0 - 5.0)).abs() < 1e-9, "∇·u = {div}, expected −2");
 }
+
+/// A disordered neighbourhood: the 9 × 9 lattice with every particle but the centre moved
+/// by up to 0.2 d0 in x and y (a fixed pseudo-random sequence), as in a flowing fluid.
+fn disordered(d0: f64, re: f64) -> (Vec<DVec2>, Vec<u32>) {
+    let (mut pos, _) = lattice(d0, 10.0 * d0);
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for p in pos.iter_mut().skip(1) {
+        *p += 0.4 * d0 * DVec2::new(next(), next());
+    }
+    let nb = (1..pos.len() as u32)
+        .filter(|&j| (pos[j as usize] - pos[0]).length() <= re)
+        .collect();
+    (pos, nb)
+}
+
+/// A hydrostatic pressure p = ρ g·r + c on a disordered arrangement: the corrective matrix
+/// (Khayyer & Gotoh 2011) gives ρ g exactly (rounding: 1e-9 relative), and the min-dynamic
+/// p̂ adds no repulsion (the same 1e-9), while Koshizuka & Oka's p̂ = min p_j and the plain
+/// gradient are off by more than 5 % there: the spurious force the two new models remove.
+#[test]
+fn hydrostatic_pressure_on_a_disordered_arrangement_exerts_no_spurious_force() {
+    let d0 = 0.01;
+    let k = LatticeConstants::square_lattice(d0, 2.1 * d0);
+    let (pos, nb) = disordered(d0, k.re);
+    let rho_g = DVec2::new(0.0, -1050.0 * 9.81);
+    let p: Vec<f64> = pos.iter().map(|r| rho_g.dot(*r) + 2000.0).collect();
+    let all = |_: usize| true;
+    let corrected = operators::corrected_gradient(0, &nb, &pos, &p, &k, all);
+    assert!(
+        (corrected - rho_g).length() < 1e-9 * rho_g.length(),
+        "corrected ∇p = {corrected}, expected {rho_g}"
+    );
+    let plain = operators::gradient(0, &nb, &pos, &p, p[0], &k);
+    let dynamic = operators::min_dynamic_gradient(0, &nb, &pos, &p, rho_g, &k, all);
+    assert!(
+        (dynamic - plain).length() < 1e-9 * rho_g.length(),
+        "min-dynamic ∇p = {dynamic}, plain {plain}"
+    );
+    let p_hat = nb.iter().map(|&j| p[j as usize]).fold(p[0], f64::min);
+    let min_neighbour = operators::gradient(0, &nb, &pos, &p, p_hat, &k);
+    for (name, g) in [("plain", plain), ("min-neighbour", min_neighbour)] {
+        assert!(
+            (g - rho_g).length() > 0.05 * rho_g.length(),
+            "{name} ∇p = {g} is within 5 % of {rho_g}: the arrangement is not disordered enough"
+        );
+    }
+}
+
+/// Where the neighbourhood is one-sided (a particle on a free surface: only the lower half
+/// of the lattice) the corrective matrix still gives a linear field's gradient exactly.
+#[test]
+fn the_corrected_gradient_is_exact_in_a_one_sided_neighbourhood() {
+    let d0 = 0.01;
+    let k = LatticeConstants::square_lattice(d0, 2.1 * d0);
+    let (pos, nb) = lattice(d0, k.re);
+    let lower: Vec<u32> = nb
+        .into_iter()
+        .filter(|&j| pos[j as usize].y <= pos[0].y + 1e-12)
+        .collect();
+    let g = DVec2::new(300.0, -9810.0);
+    let p: Vec<f64> = pos.iter().map(|r| g.dot(*r)).collect();
+    let grad = operators::corrected_gradient(0, &lower, &pos, &p, &k, |_| true);
+    assert!(
+        (grad - g).length() < 1e-9 * g.length(),
+        "∇p = {grad}, expected {g}"
+    );
+}

@@ -123,6 +123,33 @@ fn pressure_gradients(
                 .map(|i| operators::gradient(i, nb.of(i), pos, &excess, -excess[i], &k.gradient))
                 .collect()
         }
+        PressureGradient::MinDynamic => (0..cx.n_fluid)
+            .into_par_iter()
+            .map(|i| {
+                let rho_g = cx.p.density(kind[i]) * cx.p.gravity;
+                let in_grad = |j: usize| ppe.in_pressure(kind, j);
+                operators::min_dynamic_gradient(
+                    i,
+                    nb.of(i),
+                    pos,
+                    pressure,
+                    rho_g,
+                    &k.gradient,
+                    in_grad,
+                )
+            })
+            .collect(),
+        PressureGradient::Plain => (0..cx.n_fluid)
+            .into_par_iter()
+            .map(|i| operators::gradient(i, nb.of(i), pos, pressure, pressure[i], &k.gradient))
+            .collect(),
+        PressureGradient::Corrected => (0..cx.n_fluid)
+            .into_par_iter()
+            .map(|i| {
+                let in_grad = |j: usize| ppe.in_pressure(kind, j);
+                operators::corrected_gradient(i, nb.of(i), pos, pressure, &k.gradient, in_grad)
+            })
+            .collect(),
     }
 }
 

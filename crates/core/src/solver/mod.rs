@@ -186,6 +186,21 @@ pub enum PressureGradient {
     /// Khayyer & Gotoh's (2008) corrected MPS: (D/n0) Σ (p_i + p_j − p̂_i − p̂_j) r_ij/r² w,
     /// whose pair forces are equal and opposite (momentum conserving).
     Cmps,
+    /// (14) as printed, p̂_i = p_i: (D/n0) Σ (p_j − p_i) r_ij/r² w. Exact for a linear
+    /// pressure on a regular lattice only; pair forces attract where p_j < p_i.
+    Plain,
+    /// The plain difference (p_j − p_i) with the corrective matrix of Khayyer & Gotoh
+    /// (2011, J. Comput. Phys. 230, 3093–3118; Randles & Libersky 1996):
+    /// C_i (1/n0) Σ (p_j − p_i) r_ij/r² w, C_i = [(1/n0) Σ w r_ij ⊗ r_ij / r²]⁻¹. Exact for
+    /// any linear pressure on any arrangement, so a hydrostatic pressure exerts no
+    /// spurious force on a disordered one.
+    Corrected,
+    /// (14) with p̂_i taken over the dynamic pressure: p̂_i = min(p_i, min_j (p_j − ρ_i g·r_ij)),
+    /// (D/n0) Σ (p_j − p̂_i) r_ij/r² w. The repulsion (p_i − p̂_i) Σ r_ij/r² w that keeps
+    /// the particles apart then acts on departures from a hydrostatic pressure only,
+    /// instead of on the hydrostatic difference ρ g re across every neighbourhood, which
+    /// makes a disordered arrangement stiff like an elastic solid of modulus ~ρ g d0.
+    MinDynamic,
 }
 
 /// How the pressure Poisson equation (11) sees the two phases' densities.
