@@ -1416,3 +1416,46 @@ pub fn paper_pairs(tracker: &EddyTracker, axis: f64, d0: f64) -> PaperPairs {
         b_pair_0_6_to_0_8_s: b_pair,
     }
 }
+
+/// The amplitude (m) of the interface mode y0 + a cos(kx) at `frame`, from the particles'
+/// displacements since `first` (the same particles in the same order, as a run without
+/// gates keeps them): the projection of the vertical displacement onto the
+/// mode's vertical displacement, a(t) = a0 + Σ Δy_i s_i / Σ s_i², s_i = cos(k x_i)
+/// (1 + k|y_i − y0|) e^{−k|y_i − y0|} (the shape of the initial displacement,
+/// `Interface::eigenmode_displacement`), over the fluid particles at their first places. A continuous measure, so amplitudes
+/// far below d0 are read (counting particles across y0 would see none), and modes of other
+/// wavenumbers (the particles' noise) project out.
+pub fn interface_mode_amplitude(
+    first: &Frame,
+    frame: &Frame,
+    y0: f64,
+    wavelength: f64,
+    a0: f64,
+) -> f64 {
+    let k = std::f64::consts::TAU / wavelength;
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..first.pos.len().min(frame.pos.len()) {
+        if !first.kind[i].is_fluid() {
+            continue;
+        }
+        let r = first.pos[i];
+        let dy = (r.y - y0).abs();
+        let shape = (k * r.x).cos() * (1.0 + k * dy) * (-k * dy).exp();
+        num += (frame.pos[i].y - r.y) * shape;
+        den += shape * shape;
+    }
+    a0 + if den > 0.0 { num / den } else { 0.0 }
+}
+
+/// The exponential growth rate (1/s) of an amplitude: the least-squares slope of ln a
+/// against t over the samples (time, amplitude) with a/a0 in `window`; `None` with fewer
+/// than three. Apply it to linear theory's a0 cosh(σt) at the same times to compare like
+/// with like (over a window that starts near a0 the slope of ln cosh is below σ).
+pub fn exponential_growth_rate(samples: &[(f64, f64)], a0: f64, window: [f64; 2]) -> Option<f64> {
+    let s: Vec<(f64, f64)> = samples
+        .iter()
+        .filter(|&&(_, a)| a / a0 >= window[0] && a / a0 <= window[1])
+        .map(|&(t, a)| (t, a.ln()))
+        .collect();
+    front_speed(&s, [f64::NEG_INFINITY, f64::INFINITY])
+}

@@ -142,6 +142,41 @@ pub fn min_dynamic_gradient(
     k: &LatticeConstants,
     keep: impl Fn(usize) -> bool,
 ) -> DVec2 {
+    let (plain, spread, p_hat) = dynamic_sums(i, neighbors, pos, p, rho_g, k, keep);
+    DIM / k.n0 * (plain + (p[i] - p_hat) * spread)
+}
+
+/// The same repulsion on the dynamic pressure, with the difference part corrected by
+/// Khayyer & Gotoh's (2011) matrix: C_i (1/n0) Σ (p_j − p_i) r_ij/r² w + (D0/n0)
+/// (p_i − p̂_i) Σ r_ij w/r². Exact for a hydrostatic pressure on any arrangement (the
+/// plain difference is not: its error (C_i⁻¹ − I/D0)·ρ g stirs the fluid), and still
+/// repulsive where the particles are pressed together. Falls back to the plain
+/// difference where C_i is ill-conditioned, as [`corrected_gradient`] does.
+#[inline]
+pub fn corrected_min_dynamic_gradient(
+    i: usize,
+    neighbors: &[u32],
+    pos: &[DVec2],
+    p: &[f64],
+    rho_g: DVec2,
+    k: &LatticeConstants,
+    keep: impl Fn(usize) -> bool + Copy,
+) -> DVec2 {
+    let (_, spread, p_hat) = dynamic_sums(i, neighbors, pos, p, rho_g, k, keep);
+    corrected_gradient(i, neighbors, pos, p, k, keep) + DIM / k.n0 * (p[i] - p_hat) * spread
+}
+
+/// Σ (p_j − p_i) r_ij w/r², Σ r_ij w/r² and p̂_i = min(p_i, min_j (p_j − ρ_i g·r_ij)).
+#[inline]
+fn dynamic_sums(
+    i: usize,
+    neighbors: &[u32],
+    pos: &[DVec2],
+    p: &[f64],
+    rho_g: DVec2,
+    k: &LatticeConstants,
+    keep: impl Fn(usize) -> bool,
+) -> (DVec2, DVec2, f64) {
     let pi = p[i];
     let (mut plain, mut spread) = (DVec2::ZERO, DVec2::ZERO);
     let mut p_hat = pi;
@@ -159,7 +194,7 @@ pub fn min_dynamic_gradient(
             p_hat = p_hat.min(p[j] - rho_g.dot(rij));
         }
     }
-    DIM / k.n0 * (plain + (pi - p_hat) * spread)
+    (plain, spread, p_hat)
 }
 
 /// ⟨∇·u⟩_i = (D0 / n0) Σ_j (u_j − u_i)·r_ij / |r_ij|² w(|r_ij|).

@@ -269,11 +269,34 @@ pub struct Interface {
     pub y: f64,
     pub amplitude: f64,
     pub wavelength: f64,
+    /// false: each lattice site takes the phase of its side of the cosine (amplitudes of
+    /// several d0). true: the phases meet on the flat line y, and the block's particles
+    /// are moved by a divergence-free displacement (so the number density stays n0 to
+    /// first order; [`Interface::eigenmode_displacement`]): the interface lies on the
+    /// cosine at any amplitude up to d0/2, such as the 1 % of a wavelength a
+    /// Rayleigh–Taylor growth test needs.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub displaced: bool,
 }
 
 impl Interface {
     pub fn height(&self, x: f64) -> f64 {
         self.y + self.amplitude * (std::f64::consts::TAU * x / self.wavelength).cos()
+    }
+
+    /// ξ(r) that puts the flat line y0 on y0 + a cos(kx): the divergence-free field of the
+    /// stream function ψ = −(a/k) sin(kx) (1 + k|y − y0|) e^{−k|y − y0|},
+    /// ξ = (a k (y − y0) sin kx, a cos kx (1 + k|y − y0|)) e^{−k|y − y0|}. Smooth across y0
+    /// (ξ_x = 0 there: the rows on either side do not slide past each other, which the
+    /// eigenmode's vortex sheet would make them do), decaying over a wavelength, and
+    /// ξ_x = 0 on walls at whole half-wavelengths. Away from the interface the fluid is
+    /// uniform, so only the interface's shape is the initial condition.
+    pub fn eigenmode_displacement(&self, p: DVec2) -> DVec2 {
+        let k = std::f64::consts::TAU / self.wavelength;
+        let dy = p.y - self.y;
+        let decay = self.amplitude * (-k * dy.abs()).exp();
+        let (sin, cos) = (k * p.x).sin_cos();
+        DVec2::new(k * dy * sin, cos * (1.0 + k * dy.abs())) * decay
     }
 }
 
@@ -707,6 +730,7 @@ impl Scenario {
         field: &str,
         b: &FluidBlock,
         it: &Interface,
+        d0: f64,
     ) -> Result<(), ScenarioError> {
         let bad = |what: &str, problem: String| {
             Self::invalid(file, &format!("{field}.interface.{what}"), problem)
@@ -738,6 +762,28 @@ impl Scenario {
                     it.y, it.amplitude, b.y[0], b.y[1]
                 ),
             ));
+        }
+        if it.displaced {
+            let rows = (it.y - b.y[0]) / d0;
+            if (rows - rows.round()).abs() > 1e-6 {
+                return Err(bad(
+                    "y",
+                    format!(
+                        "a displaced interface lies between two rows of particles: {} m is not a whole number of d0 = {d0} m above the block's bottom {} m",
+                        it.y, b.y[0]
+                    ),
+                ));
+            }
+            if it.amplitude > 0.5 * d0 {
+                return Err(bad(
+                    "amplitude",
+                    format!(
+                        "a displaced interface moves particles by at most d0/2 = {} m, got {} (use displaced = false for larger amplitudes)",
+                        0.5 * d0,
+                        it.amplitude
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -773,7 +819,7 @@ impl Scenario {
                 }
             }
             if let Some(it) = &b.interface {
-                Self::check_interface(file, &field, b, it)?;
+                Self::check_interface(file, &field, b, it, self.physics.d0)?;
             }
             rects.push((field, b.x, b.y));
         }
@@ -962,7 +1008,8 @@ impl Scenario {
                     _ => Kind::Solid,
                 };
                 for (k, p) in kinds.iter_mut().zip(&sites) {
-                    if p.y > it.height(p.x) {
+                    let boundary = if it.displaced { it.y } else { it.height(p.x) };
+                    if p.y > boundary {
                         *k = upper;
                     }
                 }
@@ -981,8 +1028,12 @@ impl Scenario {
                     kinds[i] = Kind::Solid;
                 }
             }
+            let displace = |p: DVec2| match &b.interface {
+                Some(it) if it.displaced => p + it.eigenmode_displacement(p),
+                _ => p,
+            };
             for (p, k) in sites.into_iter().zip(kinds) {
-                parts.push(p, k, NO_GATE);
+                parts.push(displace(p), k, NO_GATE);
             }
         }
         let (w, h) = (self.tank.width, self.tank.height);

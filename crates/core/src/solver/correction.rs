@@ -139,6 +139,22 @@ fn pressure_gradients(
                 )
             })
             .collect(),
+        PressureGradient::CorrectedMinDynamic => (0..cx.n_fluid)
+            .into_par_iter()
+            .map(|i| {
+                let rho_g = cx.p.density(kind[i]) * cx.p.gravity;
+                let in_grad = |j: usize| ppe.in_pressure(kind, j);
+                operators::corrected_min_dynamic_gradient(
+                    i,
+                    nb.of(i),
+                    pos,
+                    pressure,
+                    rho_g,
+                    &k.gradient,
+                    in_grad,
+                )
+            })
+            .collect(),
         PressureGradient::Plain => (0..cx.n_fluid)
             .into_par_iter()
             .map(|i| operators::gradient(i, nb.of(i), pos, pressure, pressure[i], &k.gradient))
@@ -173,7 +189,8 @@ fn min_neighbour_pressure(
 
 /// The pressure walls' pressures for the gradient from the fluid around them (Adami, Hu &
 /// Adams 2012, J. Comput. Phys. 231, 7057–7075): p_w = Σ_f (p_f + ρ_f g·(r_w − r_f)) w / Σ_f w
-/// over the fluid neighbours within the gradient radius, not below zero. The solved wall
+/// over the fluid neighbours within the gradient radius, not below zero where the fluid's
+/// negative pressures are clamped. The solved wall
 /// pressures need not carry the horizontal pressure gradient of the fluid above them.
 fn extrapolate_wall_pressures(
     cx: StepContext,
@@ -200,8 +217,13 @@ fn extrapolate_wall_pressures(
             }
             (
                 w,
-                if den > 0.0 {
+                if den > 0.0 && p.stabilization.negative_pressure_clamp {
                     (num / den).max(0.0)
+                } else if den > 0.0 {
+                    // Negative pressures allowed in the fluid are allowed here too: in a
+                    // closed box the pressure's level floats, and a wall held at zero
+                    // beside fluid far below it would fling the fluid off.
+                    num / den
                 } else {
                     pressure[w]
                 },

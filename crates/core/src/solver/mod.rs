@@ -201,6 +201,9 @@ pub enum PressureGradient {
     /// instead of on the hydrostatic difference ρ g re across every neighbourhood, which
     /// makes a disordered arrangement stiff like an elastic solid of modulus ~ρ g d0.
     MinDynamic,
+    /// The min-dynamic repulsion with the difference part corrected by the matrix of
+    /// [`PressureGradient::Corrected`]: exact for a hydrostatic pressure on any arrangement.
+    CorrectedMinDynamic,
 }
 
 /// How the pressure Poisson equation (11) sees the two phases' densities.
