@@ -8,8 +8,26 @@ use sediment_mps_core::stream::Outcome;
 /// The same scenario on one and on two rayon threads gives bit-identical particles.
 #[test]
 fn one_and_two_threads_give_bit_identical_positions() {
-    let one = run(builtin("dam-break"), "dam-break", Some(0.04), 1);
-    let two = run(builtin("dam-break"), "dam-break", Some(0.04), 2);
+    same_bits_on_one_and_two_threads(builtin("dam-break"));
+}
+
+/// The same with the quiet scheme's settings (README, "Density-driven flow"): the
+/// corrected gradient, the mixed source, shifting and extrapolated wall pressures.
+#[test]
+fn the_quiet_scheme_gives_bit_identical_positions_on_one_and_two_threads() {
+    let quiet = builtin("dam-break").replace(
+        "[output]",
+        "[stabilization]\npressure_gradient = \"corrected-min-dynamic\"\ndivergence_source = 1.0\n\
+         source_relaxation = 0.01\nshifting = 1.0\nwall_pressure = \"extrapolated\"\n\
+         negative_pressure_clamp = false\n\n[output]",
+    );
+    assert!(quiet.contains("corrected-min-dynamic"));
+    same_bits_on_one_and_two_threads(&quiet);
+}
+
+fn same_bits_on_one_and_two_threads(text: &str) {
+    let one = run(text, "dam-break", Some(0.04), 1);
+    let two = run(text, "dam-break", Some(0.04), 2);
     assert_eq!(one.end.outcome, Outcome::Completed);
     assert!(one.sim.state.step > 20);
     assert_eq!(one.sim.state.step, two.sim.state.step);
