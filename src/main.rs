@@ -131,18 +131,38 @@ struct EnsembleArgs {
 
 #[derive(clap::Args)]
 struct SweepArgs {
-    /// SWEEP.toml, or `collect DIR`.
-    #[arg(required = true, num_args = 1..=2, value_name = "SWEEP.toml | collect DIR")]
+    /// SWEEP.toml, or `collect DIR`. (`run-point DIR N` runs point N of the sweep in DIR
+    /// from its folder: what each task of the Slurm job array runs.)
+    #[arg(required = true, num_args = 1..=3, value_name = "SWEEP.toml | collect DIR")]
     args: Vec<String>,
     /// Output folder: DIR/point-NNN/ per point, DIR/sweep.csv.
     #[arg(long, default_value = "captures/sweep")]
     out: PathBuf,
-    /// Runs at a time, each on one solver thread (default: one per core).
+    /// Runs at a time, each on one solver thread (default: one per core; with Slurm: no
+    /// limit but the cluster's, else at most N tasks of the array at once).
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
+    /// Where the points run: `local` (a pool on this machine) or `slurm` (one job array,
+    /// submitted with sbatch; the job id is printed).
+    #[arg(long, value_enum, default_value_t = Scheduler::Local)]
+    scheduler: Scheduler,
+    /// With --scheduler slurm: wait for the job array to end (polling squeue), then write
+    /// the table.
+    #[arg(long)]
+    wait: bool,
+    /// With --scheduler slurm: one more option for sbatch (repeat it), for example
+    /// --sbatch-arg=--partition=long --sbatch-arg=--time=2:00:00.
+    #[arg(long, value_name = "OPTION", allow_hyphen_values = true)]
+    sbatch_arg: Vec<String>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Scheduler {
+    Local,
+    Slurm,
 }
 
 #[derive(clap::Args)]
@@ -374,9 +394,32 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         eprintln!("table written: {}", table.display());
         return Ok(());
     }
+    if args.args[0] == "run-point" {
+        let [_, dir, n] = &args.args[..] else {
+            anyhow::bail!("sweep run-point DIR N: which folder and point?");
+        };
+        let id: usize = n
+            .parse()
+            .map_err(|_| anyhow::anyhow!("sweep run-point DIR N: `{n}` is not a point number"))?;
+        let status =
+            sediment_mps::sweep::run_point(std::path::Path::new(dir), id, stop_on_signals().ok());
+        eprintln!("point {id}: {status}");
+        anyhow::ensure!(
+            matches!(status.as_str(), "completed" | "skipped"),
+            "point {id} did not finish"
+        );
+        return Ok(());
+    }
     anyhow::ensure!(
         args.args.len() == 1,
         "sweep SWEEP.toml --out DIR (or sweep collect DIR)"
+    );
+    if args.scheduler == Scheduler::Slurm {
+        return sweep_slurm(args);
+    }
+    anyhow::ensure!(
+        !args.wait && args.sbatch_arg.is_empty(),
+        "--wait and --sbatch-arg are for --scheduler slurm"
     );
     let jobs = jobs_or_cores(args.jobs)?;
     let results = sediment_mps::sweep::run(
@@ -401,6 +444,77 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         "{} of {} points did not finish (run again to resume):\n{}",
         failed.len(),
         results.len(),
+        failed.join("\n")
+    );
+    Ok(())
+}
+
+/// `sweep SWEEP.toml --scheduler slurm [--wait]`.
+fn sweep_slurm(args: SweepArgs) -> anyhow::Result<()> {
+    use sediment_mps::sweep::{self, slurm};
+    let opts = slurm::SlurmOptions {
+        max_running: args.jobs,
+        sbatch_args: args.sbatch_arg.clone(),
+    };
+    let (job, points) = match slurm::submit(std::path::Path::new(&args.args[0]), &args.out, &opts)?
+    {
+        slurm::Submission::NothingToDo { points } => {
+            eprintln!(
+                "all {points} points have finished; table in {}",
+                args.out.join("sweep.csv").display()
+            );
+            return Ok(());
+        }
+        slurm::Submission::Submitted { job, points } => (job, points),
+    };
+    eprintln!(
+        "submitted {} points as the Slurm job array {job} (script {}, logs in {})",
+        points.len(),
+        args.out.join("sweep.sbatch").display(),
+        args.out.join("slurm").display()
+    );
+    println!("{job}");
+    if !args.wait {
+        eprintln!(
+            "when it has ended: sediment-mps sweep collect {}",
+            args.out.display()
+        );
+        return Ok(());
+    }
+    let stop = stop_on_signals().ok();
+    slurm::wait(
+        &job,
+        std::time::Duration::from_secs(1),
+        !args.quiet,
+        stop.as_deref(),
+    )?;
+    let table = sweep::collect(&args.out)?;
+    let failed: Vec<String> = points
+        .iter()
+        .map(|&id| (id, sweep::point_status(&sweep::point_dir(&args.out, id))))
+        .filter(|(_, s)| s != "completed")
+        .map(|(id, s)| format!("point {id}: {s}"))
+        .collect();
+    let states = slurm::final_states(&job);
+    eprintln!("job {job} ended; table in {}", table.display());
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {} points did not finish (run again to resume; task logs in {}){}:\n{}",
+        failed.len(),
+        points.len(),
+        args.out.join("slurm").display(),
+        if states.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; task states: {}",
+                states
+                    .iter()
+                    .map(|(t, s)| format!("{t} {s}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
         failed.join("\n")
     );
     Ok(())

@@ -12,22 +12,33 @@
 //! [grid]                            # every combination of these values
 //! "physics.density_solid" = [2000.0, 2650.0]
 //! "blocks.0.solid_fraction" = [0.3, 0.46]
+//! "derived.water_depth" = [0.17, 0.20]   # several fields at once (see below)
 //! # or, instead of [grid], a list of points:
 //! # [[points]]
 //! # "physics.density_solid" = 2000.0
 //! ```
 //!
 //! Field paths are the scenario file's own keys, with `blocks.K` for its K-th block.
+//! `derived.water_depth` and `derived.hopper_width` each move several fields at once
+//! (defined in [`derived`]); they are applied after the plain fields.
+//!
+//! Each point runs in its folder from what the folder holds (`point-scenario.toml`, the
+//! end time and seed in `point-run.json`) through [`run_point`], whether the local pool
+//! runs it or a task of a Slurm job array ([`slurm`], `--scheduler slurm`) does; a point
+//! that cannot run leaves its error in `error.txt`.
 
 use crate::headless::{self, RunOptions};
 use crate::stream::Outcome;
 use anyhow::{Context, bail};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+
+pub mod derived;
+pub mod slurm;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -106,13 +117,37 @@ pub fn load(path: &Path) -> anyhow::Result<(Vec<Point>, Option<f64>)> {
             let mut doc: toml_edit::DocumentMut = base
                 .parse()
                 .map_err(|e| anyhow::anyhow!("{base_file}: {e}"))?;
-            for (field, value) in &inputs {
+            let is_derived = |f: &str| f.starts_with("derived.");
+            for (field, value) in inputs.iter().filter(|(f, _)| !is_derived(f)) {
                 set_field(&mut doc, field, value)
                     .map_err(|e| anyhow::anyhow!("{file}: point {id}: field `{field}`: {e}"))?;
             }
-            let text = doc.to_string();
             let label = format!("{file}: point {id}");
-            crate::scenario::Scenario::from_toml(&text, &label)?;
+            let mut scenario = crate::scenario::Scenario::from_toml(&doc.to_string(), &label)?;
+            for (field, _) in inputs.iter().filter(|(f, _)| is_derived(f)) {
+                let name = &field["derived.".len()..];
+                if !derived::NAMES.contains(&name) {
+                    let known = derived::NAMES.map(|n| format!("derived.{n}")).join(", ");
+                    bail!("{label}: field `{field}`: no such derived field (there are {known})");
+                }
+            }
+            for name in derived::NAMES {
+                let field = format!("derived.{name}");
+                let Some((_, value)) = inputs.iter().find(|(f, _)| *f == field) else {
+                    continue;
+                };
+                let here = format!("{label}: field `{field}`");
+                let sets = derived::expand(name, value, &scenario)
+                    .map_err(|e| anyhow::anyhow!("{here}: {e}"))?;
+                for (path, v) in &sets {
+                    if inputs.iter().any(|(f, _)| f == path) {
+                        bail!("{here}: it sets `{path}`, which the point sets too");
+                    }
+                    set_field(&mut doc, path, v).map_err(|e| anyhow::anyhow!("{here}: {e}"))?;
+                }
+                scenario = crate::scenario::Scenario::from_toml(&doc.to_string(), &here)?;
+            }
+            let text = doc.to_string();
             points.push(Point {
                 id,
                 inputs: inputs.clone(),
@@ -182,9 +217,22 @@ fn to_edit(v: &toml::Value) -> anyhow::Result<toml_edit::Value> {
     })
 }
 
-fn point_dir(out: &Path, id: usize) -> PathBuf {
+/// The folder of point `id` in a sweep's output folder.
+pub fn point_dir(out: &Path, id: usize) -> PathBuf {
     out.join(format!("point-{id:03}"))
 }
+
+/// What a point's run needs beside its scenario, in its folder (`point-run.json`), so
+/// that `sweep run-point DIR N` runs it from the folder alone.
+#[derive(Debug, Serialize, Deserialize)]
+struct PointRun {
+    until: Option<f64>,
+    seed: Option<u64>,
+}
+
+const RUN_FILE: &str = "point-run.json";
+/// A point whose run could not start (or ended in an error before its summary) says why here.
+const ERROR_FILE: &str = "error.txt";
 
 /// Runs every point not yet finished, `jobs` at a time, then writes the table.
 pub fn run(
@@ -201,23 +249,9 @@ pub fn run(
         let status = if crate::ensemble::finished(&dir) {
             "skipped".to_string()
         } else {
-            match write_point(&dir, p).and_then(|file| {
-                headless::run(&RunOptions {
-                    scenario: file.display().to_string(),
-                    until,
-                    out: dir.clone(),
-                    threads: Some(1),
-                    seed: p.seed,
-                    stop: stop.clone(),
-                    ..Default::default()
-                })
-            }) {
-                Ok(r) => match &r.end.outcome {
-                    Outcome::Completed => "completed".to_string(),
-                    Outcome::Stopped { reason } => format!("stopped: {reason}"),
-                    Outcome::Failed { error, .. } => format!("failed: {error}"),
-                },
-                Err(e) => format!("failed: {e:#}"),
+            match write_point(&dir, p, until) {
+                Ok(()) => run_point(out, p.id, stop.clone()),
+                Err(e) => record_failure(&dir, &e),
             }
         };
         if progress {
@@ -231,8 +265,53 @@ pub fn run(
     Ok(results)
 }
 
-/// The point's inputs (`point.toml`) and its scenario, in its folder; returns the scenario's path.
-fn write_point(dir: &Path, p: &Point) -> anyhow::Result<PathBuf> {
+/// Runs point `id` of the sweep in `out` from what its folder holds (written by
+/// [`run`] or [`slurm::submit`]), one solver thread, and returns its status:
+/// `completed`, `skipped` (finished before), `stopped: …` or `failed: …`. The local pool
+/// and every task of a Slurm job array run their points through this one function.
+pub fn run_point(out: &Path, id: usize, stop: Option<Arc<AtomicBool>>) -> String {
+    let dir = point_dir(out, id);
+    if crate::ensemble::finished(&dir) {
+        return "skipped".into();
+    }
+    let _ = std::fs::remove_file(dir.join(ERROR_FILE));
+    let run = || -> anyhow::Result<String> {
+        let path = dir.join(RUN_FILE);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let pr: PointRun = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a point's run file", path.display()))?;
+        let r = headless::run(&RunOptions {
+            scenario: dir.join(SCENARIO_FILE).display().to_string(),
+            until: pr.until,
+            out: dir.clone(),
+            threads: Some(1),
+            seed: pr.seed,
+            stop,
+            ..Default::default()
+        })?;
+        Ok(match &r.end.outcome {
+            Outcome::Completed => "completed".to_string(),
+            Outcome::Stopped { reason } => format!("stopped: {reason}"),
+            Outcome::Failed { error, .. } => format!("failed: {error}"),
+        })
+    };
+    run().unwrap_or_else(|e| record_failure(&dir, &e))
+}
+
+/// Writes a point's error into its folder and returns its status.
+fn record_failure(dir: &Path, e: &anyhow::Error) -> String {
+    let msg = format!("{e:#}");
+    let _ = std::fs::create_dir_all(dir);
+    let _ = std::fs::write(dir.join(ERROR_FILE), format!("{msg}\n"));
+    format!("failed: {msg}")
+}
+
+const SCENARIO_FILE: &str = "point-scenario.toml";
+
+/// The point's inputs (`point.toml`), its scenario and how to run it (end time, seed), in
+/// its folder.
+fn write_point(dir: &Path, p: &Point, until: Option<f64>) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut inputs = toml::Table::new();
     for (k, v) in &p.inputs {
@@ -241,13 +320,36 @@ fn write_point(dir: &Path, p: &Point) -> anyhow::Result<PathBuf> {
     if let Some(s) = p.seed {
         inputs.insert("seed".into(), toml::Value::Integer(s as i64));
     }
-    let path = dir.join("point.toml");
-    std::fs::write(&path, toml::to_string(&inputs)?)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    let scenario = dir.join("point-scenario.toml");
-    std::fs::write(&scenario, &p.text)
-        .with_context(|| format!("cannot write {}", scenario.display()))?;
-    Ok(scenario)
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))
+    };
+    write("point.toml", &toml::to_string(&inputs)?)?;
+    write(SCENARIO_FILE, &p.text)?;
+    let run = PointRun {
+        until,
+        seed: p.seed,
+    };
+    write(RUN_FILE, &serde_json::to_string_pretty(&run)?)
+}
+
+/// A point folder's status as the table gives it: from its `summary.json`, else its
+/// recorded error, else `not finished`.
+pub fn point_status(dir: &Path) -> String {
+    let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    match &summary {
+        Some(s) => match s["status"].as_str() {
+            Some("failed") => format!("failed: {}", s["error"].as_str().unwrap_or("")),
+            Some(x) => x.to_string(),
+            None => "unknown".into(),
+        },
+        None => match std::fs::read_to_string(dir.join(ERROR_FILE)) {
+            Ok(e) => format!("failed: {}", e.trim()),
+            Err(_) => "not finished".into(),
+        },
+    }
 }
 
 /// `sweep.csv` in `out`: one row per point folder: its inputs (from `point.toml`), its
@@ -282,15 +384,8 @@ pub fn collect(out: &Path) -> anyhow::Result<PathBuf> {
         let summary = std::fs::read_to_string(d.join("summary.json"))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
-        let status = match &summary {
-            Some(s) => match s["status"].as_str() {
-                Some("failed") => format!("failed: {}", s["error"].as_str().unwrap_or("")),
-                Some(x) => x.to_string(),
-                None => "unknown".into(),
-            },
-            None => "not finished".into(),
-        };
-        row.insert("status".into(), status.replace(',', ";"));
+        let status = point_status(d);
+        row.insert("status".into(), status.replace([',', '\n'], ";"));
         if let Some(s) = &summary {
             let num =
                 |v: &serde_json::Value| v.as_f64().map_or(String::new(), |x| format!("{x:.6}"));
