@@ -123,38 +123,21 @@ fn pressure_gradients(
                 .map(|i| operators::gradient(i, nb.of(i), pos, &excess, -excess[i], &k.gradient))
                 .collect()
         }
-        PressureGradient::MinDynamic => (0..cx.n_fluid)
-            .into_par_iter()
-            .map(|i| {
-                let rho_g = cx.p.density(kind[i]) * cx.p.gravity;
-                let in_grad = |j: usize| ppe.in_pressure(kind, j);
-                operators::min_dynamic_gradient(
-                    i,
-                    nb.of(i),
-                    pos,
-                    pressure,
-                    rho_g,
-                    &k.gradient,
-                    in_grad,
-                )
-            })
-            .collect(),
-        PressureGradient::CorrectedMinDynamic => (0..cx.n_fluid)
-            .into_par_iter()
-            .map(|i| {
-                let rho_g = cx.p.density(kind[i]) * cx.p.gravity;
-                let in_grad = |j: usize| ppe.in_pressure(kind, j);
-                operators::corrected_min_dynamic_gradient(
-                    i,
-                    nb.of(i),
-                    pos,
-                    pressure,
-                    rho_g,
-                    &k.gradient,
-                    in_grad,
-                )
-            })
-            .collect(),
+        PressureGradient::MinDynamic | PressureGradient::CorrectedMinDynamic => {
+            let model = if cx.p.stabilization.pressure_gradient == PressureGradient::MinDynamic {
+                operators::min_dynamic_gradient
+            } else {
+                operators::corrected_min_dynamic_gradient
+            };
+            (0..cx.n_fluid)
+                .into_par_iter()
+                .map(|i| {
+                    let rho_g = cx.p.density(kind[i]) * cx.p.gravity;
+                    let in_grad = |j: usize| ppe.in_pressure(kind, j);
+                    model(i, nb.of(i), pos, pressure, rho_g, &k.gradient, in_grad)
+                })
+                .collect()
+        }
         PressureGradient::Plain => (0..cx.n_fluid)
             .into_par_iter()
             .map(|i| operators::gradient(i, nb.of(i), pos, pressure, pressure[i], &k.gradient))
