@@ -21,10 +21,14 @@ use nalgebra_sparse::CsrMatrix;
 use rayon::prelude::*;
 
 /// Strength of connection θ: an off-diagonal |a_ij| below θ √(a_ii a_jj) is weak and
-/// left out of the aggregation graph. On the PPE's MPS stencils (weights w = re/r − 1,
-/// most of a row's weight on the nearest ring) 0.08, the usual choice for 2-D SA, keeps
-/// the nearest ring strong.
-const STRENGTH: f64 = 0.08;
+/// left out of the aggregation graph. On the PPE's MPS stencils (weights w = re/r − 1) a
+/// lattice row's nearest ring stands at 0.17 of the diagonal and its diagonal ring at
+/// 0.074 for re = 2.1 d0 (0.11 and 0.063 for 3.1 d0), so 0.08, the usual 2-D SA choice,
+/// keeps only the nearest ring (cross-shaped aggregates of 5, coarsening by 6) and 0.05
+/// keeps both (3 × 3 aggregates, coarsening by 9). Measured on the paper's PPE, interleaved, each from zero (README, performance):
+/// 0.05 against 0.08 costs one iteration more (10 against 9) and takes 22–26 % less time
+/// in all (setup and iterations) at 4 k, 15 k and 60 k unknowns; 0.03–0.06 differ little.
+const STRENGTH: f64 = 0.05;
 /// Levels stop coarsening at this many unknowns; the dense factor of the coarsest level
 /// costs n³/6 to build and n² per V-cycle.
 const COARSEST: usize = 200;
@@ -282,6 +286,12 @@ fn power_estimate(a: &Csr, diag: &[f64]) -> f64 {
 
 const NOT_AGGREGATED: u32 = u32::MAX;
 
+/// a_ij (j ≠ i) is a strong connection: |a_ij| ≥ θ √(a_ii a_jj).
+#[inline]
+fn is_strong(i: usize, j: usize, v: f64, diag: &[f64]) -> bool {
+    j != i && v * v >= STRENGTH * STRENGTH * (diag[i] * diag[j]).abs()
+}
+
 /// Vaněk's three passes over the strength graph: (1) an unknown whose strong neighbours
 /// are all free roots an aggregate of itself and them; (2) the rest join the aggregate of
 /// their strongest neighbour from pass 1; (3) what is left groups with its free strong
@@ -290,9 +300,7 @@ const NOT_AGGREGATED: u32 = u32::MAX;
 /// unknown's aggregate (or NOT_AGGREGATED) and the count.
 fn aggregate(a: &Csr, diag: &[f64]) -> (Vec<u32>, usize) {
     let n = a.n_rows();
-    let strong = |i: usize, j: usize, v: f64| {
-        j != i && v * v >= STRENGTH * STRENGTH * (diag[i] * diag[j]).abs()
-    };
+    let strong = |i: usize, j: usize, v: f64| is_strong(i, j, v, diag);
     let mut agg = vec![NOT_AGGREGATED; n];
     let mut count = 0u32;
     let mut has_strong = vec![false; n];
