@@ -287,45 +287,53 @@ pub(super) fn viscous_forces(
     let ratio = p.density_solid / p.density_liquid;
     let scale = 2.0 * crate::operators::DIM / (k.lambda0 * k.n0);
     let cell = p.d0 * p.d0;
-    specs
+    let centres: Vec<DVec2> = specs
         .iter()
         .zip(bodies)
-        .enumerate()
-        .map(|(b, (spec, st))| {
-            if st.left {
-                return (DVec2::ZERO, 0.0);
+        .map(|(spec, st)| spec.centre + st.displacement)
+        .collect();
+    // One pass over the fluid for every body: each fluid particle's reaction on each body
+    // it touches, (body, force, torque), in the order of its neighbours' bodies' first
+    // appearance. Most particles touch none, so nothing is allocated for them.
+    let per_particle: Vec<Vec<(u32, DVec2, f64)>> = (0..n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let touches = nb.of(i).iter().any(|&j| parts.body[j as usize] != NO_BODY);
+            if !touches {
+                return Vec::new();
             }
-            let c = spec.centre + st.displacement;
-            let per_particle: Vec<(DVec2, f64)> = (0..n_fluid)
-                .into_par_iter()
-                .map(|i| {
-                    let (pi, ui) = (parts.pos[i], parts.vel[i]);
-                    let rho = p.density(parts.kind[i]);
-                    let nu = crate::mixture::mixture_viscosity(
-                        p.viscosity,
-                        ratio,
-                        parts.concentration[i],
-                    );
-                    let m_nu = rho * cell * nu * scale;
-                    let (mut f, mut t) = (DVec2::ZERO, 0.0);
-                    for &j in nb.of(i) {
-                        let j = j as usize;
-                        if parts.body[j] != b as u32 {
-                            continue;
-                        }
-                        let w = crate::kernel::weight((parts.pos[j] - pi).length(), k.re);
-                        let on_body = -m_nu * w * (parts.vel[j] - ui);
-                        f += on_body;
-                        t += (parts.pos[j] - c).perp_dot(on_body);
+            let (pi, ui) = (parts.pos[i], parts.vel[i]);
+            let rho = p.density(parts.kind[i]);
+            let nu = crate::mixture::mixture_viscosity(p.viscosity, ratio, parts.concentration[i]);
+            let m_nu = rho * cell * nu * scale;
+            let mut out: Vec<(u32, DVec2, f64)> = Vec::new();
+            for &j in nb.of(i) {
+                let j = j as usize;
+                let b = parts.body[j];
+                if b == NO_BODY || bodies[b as usize].left {
+                    continue;
+                }
+                let w = crate::kernel::weight((parts.pos[j] - pi).length(), k.re);
+                let on_body = -m_nu * w * (parts.vel[j] - ui);
+                let t = (parts.pos[j] - centres[b as usize]).perp_dot(on_body);
+                match out.iter_mut().find(|e| e.0 == b) {
+                    Some(e) => {
+                        e.1 += on_body;
+                        e.2 += t;
                     }
-                    (f, t)
-                })
-                .collect();
-            per_particle
-                .iter()
-                .fold((DVec2::ZERO, 0.0), |(f, t), &(df, dt)| (f + df, t + dt))
+                    None => out.push((b, on_body, t)),
+                }
+            }
+            out
         })
-        .collect()
+        .collect();
+    // Each body's sum in particle order, whatever the thread count.
+    let mut totals = vec![(DVec2::ZERO, 0.0); specs.len()];
+    for (b, f, t) in per_particle.into_iter().flatten() {
+        totals[b as usize].0 += f;
+        totals[b as usize].1 += t;
+    }
+    totals
 }
 
 /// The end of a step: free bodies' velocities and places advanced by gravity and the
