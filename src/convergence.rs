@@ -338,9 +338,7 @@ fn front_figure(path: &Path, out: &Path, levels: &[u32]) -> anyhow::Result<()> {
             chart
                 .draw_series(LineSeries::new(side(|r| r.2), color.stroke_width(2)))?
                 .label(format!("refine {k}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .legend(crate::plot::legend_key(color, false));
             chart.draw_series(DashedLineSeries::new(
                 side(|r| r.1),
                 6,
@@ -348,13 +346,7 @@ fn front_figure(path: &Path, out: &Path, levels: &[u32]) -> anyhow::Result<()> {
                 color.stroke_width(2),
             ))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()?;
+        crate::plot::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present()?;
     }
     crate::plot::save_rgb(path, width, height, buf)

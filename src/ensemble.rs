@@ -473,9 +473,7 @@ fn band_figure_axes(
                     color.stroke_width(2),
                 ))?
                 .label(s.name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .legend(crate::plot::legend_key(color, false));
         }
         chart
             .configure_series_labels()

@@ -30,6 +30,45 @@ pub(crate) fn register_font() {
     });
 }
 
+/// The chart type of every figure here: time (or x) against a value, on a bitmap.
+pub(crate) type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A legend entry's key: a short line in the series' colour (dashed: 6 on, 4 off, as the
+/// dashed series are drawn).
+pub(crate) fn legend_key<DB: DrawingBackend>(
+    color: RGBColor,
+    dashed: bool,
+) -> impl Fn((i32, i32)) -> DynElement<'static, DB, (i32, i32)> {
+    move |(x, y)| {
+        let style = color.stroke_width(2);
+        if dashed {
+            plotters::element::DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 4, style)
+                .into_dyn()
+        } else {
+            PathElement::new(vec![(x, y), (x + 24, y)], style).into_dyn()
+        }
+    }
+}
+
+/// The legend box every figure draws: white, framed, at `position`.
+pub(crate) fn draw_legend<'b>(
+    chart: &mut Chart<'b, 'b>,
+    position: SeriesLabelPosition,
+) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()?;
+    Ok(())
+}
+
 /// Writes `fig4.csv`: one row per time, one column per probe.
 pub fn write_series_csv(path: &Path, series: &[Series]) -> anyhow::Result<()> {
     let mut out = std::io::BufWriter::new(
@@ -88,17 +127,9 @@ pub fn concentration_figure(
                     color.stroke_width(2),
                 ))?
                 .label(format!("Point {}", s.name))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .legend(legend_key(color, false));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present()?;
     }
     save_rgb(path, width, height, buf)
@@ -187,30 +218,15 @@ pub fn body_motion_figure(
             chart
                 .draw_series(LineSeries::new(mm(2), color.stroke_width(2)))?
                 .label(format!("{}: dy", t.name))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-                });
+                .legend(legend_key(color, false));
             if t.sideways {
                 chart
                     .draw_series(DashedLineSeries::new(mm(1), 6, 4, color.stroke_width(2)))?
                     .label(format!("{}: dx", t.name))
-                    .legend(move |(x, y)| {
-                        plotters::element::DashedPathElement::new(
-                            vec![(x, y), (x + 24, y)],
-                            6,
-                            4,
-                            color.stroke_width(2),
-                        )
-                    });
+                    .legend(legend_key(color, true));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present()?;
     }
     save_rgb(path, width, height, buf)
