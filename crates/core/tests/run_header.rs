@@ -133,3 +133,31 @@ fn frames_carry_the_bodies_and_which_particles_are_theirs() {
     }
     assert!(frames[1].bodies[0].velocity.y > 0.09);
 }
+
+/// Every scenario shipped in `assets/scenarios/` parses and validates, and refines by 2
+/// (edges whole numbers of d0/2; the Rayleigh–Taylor file's fixed amplitude is refused
+/// there, with the field named): a file that rots fails here, not in a user's hands.
+#[test]
+fn every_shipped_scenario_loads_and_refines() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 9, "{files:?}");
+    for f in &files {
+        let spec = f.to_str().unwrap();
+        let (sc, file) = Scenario::load(spec).unwrap_or_else(|e| panic!("{spec}: {e}"));
+        let refined = sc.refined(2, &file);
+        if spec.ends_with("rayleigh-taylor.toml") {
+            // Its 2 mm cosine is more than the displaced set-up's d0/2 at d0 = 2.5 mm: a
+            // clear error naming the field, not a silently different case.
+            let e = refined.expect_err("refused").to_string();
+            assert!(e.contains("blocks[0].interface.amplitude"), "{e}");
+        } else {
+            refined.unwrap_or_else(|e| panic!("{spec} at refine 2: {e}"));
+        }
+    }
+}
