@@ -3,7 +3,7 @@
 //! the solver's parameters and initial state. Every error names the file, the field and
 //! what is wrong with it.
 
-use crate::linalg::{AUTO_MULTIGRID_FROM, Preconditioner};
+use crate::linalg::{AUTO_ENVELOPE_PROFILE, Preconditioner};
 use crate::solver::{
     BodyMotion, BodySpec, BodyState, FreeMotion, Gate, Kind, NO_GATE, Params, Particles,
     PpeDensity, PressureGradient, Stabilization, State, WallPressure,
@@ -620,15 +620,17 @@ impl Scenario {
     /// 3 KiB per particle (measured on the paper's case: 2.9 KiB per particle between 5 k
     /// and 18 k particles, peak resident size of `run`), and for the envelope Cholesky
     /// preconditioner its factor, 8 bytes times the envelope (twice the tank's height in
-    /// particles) per particle. `auto` takes that factor below its crossover in unknowns,
-    /// which are fewer than the particles (about 3 in 4 on the paper's case): counted
-    /// up to twice the crossover in particles.
+    /// particles) per particle. `auto` takes that factor only while Σ b² stays under its
+    /// crossover per matrix entry, so its envelope is at most √(crossover × entries per
+    /// row) wide (entries per row about π re² + 1 for the PPE's Laplacian radius).
     pub fn memory_estimate(&self) -> f64 {
         let n = self.particle_count();
-        let envelope_factor = 2.0 * self.tank.height / self.physics.d0 * 8.0;
+        let width = 2.0 * self.tank.height / self.physics.d0;
+        let re = self.physics.re_ppe_laplacian;
+        let auto_width = (AUTO_ENVELOPE_PROFILE * (std::f64::consts::PI * re * re + 1.0)).sqrt();
         let envelope = match self.ppe.preconditioner {
-            Preconditioner::EnvelopeCholesky => envelope_factor,
-            Preconditioner::Auto if n < 2.0 * AUTO_MULTIGRID_FROM as f64 => envelope_factor,
+            Preconditioner::EnvelopeCholesky => 8.0 * width,
+            Preconditioner::Auto => 8.0 * width.min(auto_width),
             _ => 0.0,
         };
         n * (3.0 * 1024.0 + envelope)

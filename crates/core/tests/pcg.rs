@@ -351,23 +351,56 @@ fn multigrid_pcg_is_bit_identical_on_one_and_two_threads() {
     );
 }
 
-/// `auto` takes the envelope Cholesky factor below its crossover and multigrid from
-/// there on; the other preconditioners stay as they are.
+/// The 5-point Laplacian of a w × h lattice, rows ordered along x first: row (x, y)'s
+/// first entry is its neighbour below (w to the left of the diagonal) or, on the bottom
+/// row, its left neighbour (1).
+fn lattice_laplacian(w: usize, h: usize) -> CsrMatrix<f64> {
+    let mut coo = CooMatrix::new(w * h, w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            coo.push(i, i, 4.0);
+            for (dx, dy) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+                let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                if (0..w as i64).contains(&nx) && (0..h as i64).contains(&ny) {
+                    coo.push(i, ny as usize * w + nx as usize, -1.0);
+                }
+            }
+        }
+    }
+    CsrMatrix::from(&coo)
+}
+
+/// `auto` takes the envelope Cholesky factor while Σ b_i² per matrix entry is below its
+/// crossover and multigrid from there on; the other preconditioners stay as they are.
+/// The profile of the w × h lattice by hand: Σ b² = (h − 1) w · w² + (w − 1) · 1 over
+/// nnz = 5wh − 2w − 2h entries (exact); 40 × 30: 316.7 (envelope), 50 × 30: 493.9.
 #[test]
-fn auto_picks_by_the_number_of_unknowns() {
-    use sediment_mps_core::linalg::AUTO_MULTIGRID_FROM;
-    let auto = Preconditioner::Auto;
+fn auto_picks_by_the_envelope_profile() {
+    use sediment_mps_core::linalg::{AUTO_ENVELOPE_PROFILE, envelope_profile};
+    for (w, h) in [(40usize, 30usize), (50, 30)] {
+        let a = lattice_laplacian(w, h);
+        let by_hand = ((h - 1) * w * w * w + (w - 1)) as f64 / (5 * w * h - 2 * w - 2 * h) as f64;
+        assert_eq!(a.nnz(), 5 * w * h - 2 * w - 2 * h);
+        assert!((envelope_profile(&a) - by_hand).abs() < 1e-9 * by_hand);
+        let expected = if by_hand < AUTO_ENVELOPE_PROFILE {
+            Preconditioner::EnvelopeCholesky
+        } else {
+            Preconditioner::AlgebraicMultigrid
+        };
+        assert_eq!(Preconditioner::Auto.for_system(&a), expected, "{w} × {h}");
+        assert_eq!(
+            Preconditioner::IncompleteCholesky.for_system(&a),
+            Preconditioner::IncompleteCholesky
+        );
+    }
     assert_eq!(
-        auto.for_unknowns(AUTO_MULTIGRID_FROM - 1),
+        Preconditioner::Auto.for_system(&lattice_laplacian(40, 30)),
         Preconditioner::EnvelopeCholesky
     );
     assert_eq!(
-        auto.for_unknowns(AUTO_MULTIGRID_FROM),
+        Preconditioner::Auto.for_system(&lattice_laplacian(50, 30)),
         Preconditioner::AlgebraicMultigrid
-    );
-    assert_eq!(
-        Preconditioner::IncompleteCholesky.for_unknowns(10 * AUTO_MULTIGRID_FROM),
-        Preconditioner::IncompleteCholesky
     );
 }
 

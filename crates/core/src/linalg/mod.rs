@@ -38,24 +38,40 @@ pub enum Preconditioner {
     /// solve's cost grows about linearly with it.
     #[serde(alias = "amg")]
     AlgebraicMultigrid,
-    /// By the number of unknowns, each step: the envelope Cholesky factor below
-    /// [`AUTO_MULTIGRID_FROM`], multigrid from there on.
+    /// By the matrix, each step: the envelope Cholesky factor while its envelope is
+    /// narrow ([`envelope_profile`] below [`AUTO_ENVELOPE_PROFILE`]), multigrid otherwise.
     Auto,
 }
 
-/// `auto`'s crossover (unknowns): from here on multigrid solves the PPE faster than the
-/// envelope Cholesky factor. Measured on the paper's case (README, performance), PPE ms
-/// per step in one sitting: 15 (envelope) against 36 (multigrid) at 4.0 k unknowns, 144
-/// against 119 at 15.2 k. Refining, the envelope's cost grows as n² (rows × width², the
-/// width following the water depth in particles), multigrid's as n: they meet between
-/// 9.5 k (from the first pair) and 12.6 k (from the second).
-pub const AUTO_MULTIGRID_FROM: usize = 10_000;
+/// `auto`'s crossover: the envelope Cholesky factor costs about Σ_i b_i² (b_i: how far
+/// left of the diagonal row i's first entry lies), multigrid about a fixed multiple of
+/// the matrix's entries, so their ratio decides. Measured (README, performance; each PPE
+/// from zero, one sitting), envelope / multigrid time against Σ b_i² / nnz: 0.33–0.61 at
+/// 123–191 (barge, hydrostatic column, the paper's case at 1 cm later in the run), 0.94
+/// at 351 (the paper's case at 1 cm, t = 0), 1.07 at 508 (Martin & Moyce's column at 1/20
+/// of its width), 1.9–2.0 at 1166–1346 (Lobovský's tank; the paper's case at 5 mm),
+/// 2.6–3.2 at 2000 (Martin & Moyce at 1/40; the speed benchmark's dam break).
+pub const AUTO_ENVELOPE_PROFILE: f64 = 400.0;
+
+/// Σ_i b_i² / nnz(A) for a matrix with sorted columns, b_i = i − (row i's first column),
+/// what the envelope factor's work per matrix entry grows with.
+pub fn envelope_profile(a: &CsrMatrix<f64>) -> f64 {
+    let (ao, ac) = (a.row_offsets(), a.col_indices());
+    let sum: f64 = (0..a.nrows())
+        .filter(|&i| ao[i] < ao[i + 1])
+        .map(|i| {
+            let b = i.saturating_sub(ac[ao[i]]) as f64;
+            b * b
+        })
+        .sum();
+    sum / a.nnz().max(1) as f64
+}
 
 impl Preconditioner {
-    /// The preconditioner used for a system of `unknowns` (resolves [`Self::Auto`]).
-    pub fn for_unknowns(self, unknowns: usize) -> Preconditioner {
+    /// The preconditioner used for the system `a` (resolves [`Self::Auto`]).
+    pub fn for_system(self, a: &CsrMatrix<f64>) -> Preconditioner {
         match self {
-            Preconditioner::Auto if unknowns < AUTO_MULTIGRID_FROM => {
+            Preconditioner::Auto if envelope_profile(a) < AUTO_ENVELOPE_PROFILE => {
                 Preconditioner::EnvelopeCholesky
             }
             Preconditioner::Auto => Preconditioner::AlgebraicMultigrid,
@@ -502,7 +518,7 @@ pub fn solve_pcg(
         return Ok(PcgReport::default());
     };
     let n = b.len();
-    let mut precond = match settings.preconditioner.for_unknowns(n) {
+    let mut precond = match settings.preconditioner.for_system(a) {
         Preconditioner::IncompleteCholesky => {
             Precond::Ic(IncompleteCholesky::factor(a, Fill::DROP))
         }
@@ -511,7 +527,7 @@ pub fn solve_pcg(
         }
         Preconditioner::EnvelopeCholesky => Precond::Envelope(EnvelopeCholesky::factor(a)?),
         Preconditioner::AlgebraicMultigrid => Precond::Multigrid(Box::new(amg::Amg::new(a)?)),
-        Preconditioner::Auto => unreachable!("resolved by for_unknowns"),
+        Preconditioner::Auto => unreachable!("resolved by for_system"),
         Preconditioner::Jacobi => Precond::Jacobi(a.diagonal_as_csr().triplet_iter().fold(
             vec![1.0; n],
             |mut d, (i, _, v)| {
