@@ -25,9 +25,10 @@ use rayon::prelude::*;
 /// lattice row's nearest ring stands at 0.17 of the diagonal and its diagonal ring at
 /// 0.074 for re = 2.1 d0 (0.11 and 0.063 for 3.1 d0), so 0.08, the usual 2-D SA choice,
 /// keeps only the nearest ring (cross-shaped aggregates of 5, coarsening by 6) and 0.05
-/// keeps both (3 × 3 aggregates, coarsening by 9). Measured on the paper's PPE, interleaved, each from zero (README, performance):
-/// 0.05 against 0.08 costs one iteration more (10 against 9) and takes 22–26 % less time
-/// in all (setup and iterations) at 4 k, 15 k and 60 k unknowns; 0.03–0.06 differ little.
+/// keeps both (3 × 3 aggregates, coarsening by 9). Measured on the paper's PPE, each
+/// solve from zero, the two interleaved (README, performance): 0.05 costs one iteration
+/// more than 0.08 (10 against 9) and takes 22–26 % less time in all (setup and
+/// iterations) at 4 k, 15 k and 60 k unknowns; 0.03–0.06 differ little.
 const STRENGTH: f64 = 0.05;
 /// Levels stop coarsening at this many unknowns; the dense factor of the coarsest level
 /// costs n³/6 to build and n² per V-cycle.
