@@ -6,7 +6,9 @@
 //!   them), radii d0/2, and per particle `speed` and every scalar field of the particle
 //!   schema (`pressure`, `number_density`, `concentration`, `free_surface`);
 //! - `particles/velocity`: Arrows2D (optional); `walls`: at the first frame and again
-//!   whenever the wall particles change (a gate opens);
+//!   whenever the wall particles change (a gate opens), at every frame where bodies move,
+//!   with each wall particle's `body` (its index among the scenario's bodies, −1 for the
+//!   fixed walls);
 //! - `probes/<name>`, `solver/v_max`, `solver/dt`, `solver/ppe_iterations`: Scalars;
 //! - `eddies`: labelled points (A, A', B, B' once named);
 //! - a blueprint: the particles beside the concentration and solver plots.
@@ -179,11 +181,21 @@ impl Consumer for RrdRecorder {
         };
         let walls = f.kind.iter().filter(|&&k| k == Kind::Wall).count();
         if self.walls_logged != Some(walls) || self.moving_walls {
-            let (p, c, _) = pts(&|k| k == Kind::Wall);
+            let (p, c, idx) = pts(&|k| k == Kind::Wall);
             let walls_now = rerun::Points2D::new(p)
                 .with_class_ids(c)
                 .with_radii([radius]);
-            self.rec.log("walls", &walls_now)?;
+            // Which body each wall particle belongs to (its index in the scenario's
+            // bodies, gates after them), −1 for the fixed walls.
+            let body = rerun::AnyValues::default().with_component::<rerun::components::Scalar>(
+                "body",
+                idx.iter().map(|&i| match f.body.get(i) {
+                    Some(&b) if b != crate::solver::NO_BODY => b as f64,
+                    _ => -1.0,
+                }),
+            );
+            self.rec
+                .log("walls", &[&walls_now as &dyn rerun::AsComponents, &body])?;
             self.walls_logged = Some(walls);
         }
         let (p, c, idx) = pts(&|k| k.is_fluid());

@@ -514,7 +514,25 @@ fn the_recorded_walls_lose_a_gate_when_it_opens() {
     assert_eq!(
         walls_rows, 2,
         "walls logged at the start and once more when the gate opened: {rows:?}"
-    ); // The gate is a body: in bodies.csv as gates[0], gone (left) after 0.1 s; it never
+    );
+    // Each wall particle carries its body (the gate's index, −1 for the fixed walls): a
+    // `body` column beside the walls' points, as `rerun rrd print -v` lists the columns.
+    let listing = Command::new("rerun")
+        .args(["rrd", "print", "-v"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    let listing = String::from_utf8_lossy(&listing.stdout);
+    let walls_chunks: Vec<&str> = listing
+        .lines()
+        .filter(|l| l.contains(" - /walls - "))
+        .collect();
+    assert_eq!(walls_chunks.len(), 2, "{listing}");
+    assert!(
+        walls_chunks.iter().all(|l| l.contains("/walls@body")),
+        "{walls_chunks:?}"
+    );
+    // The gate is a body: in bodies.csv as gates[0], gone (left) after 0.1 s; it never
     // moves, so there is no body_motion.png.
     let bodies = std::fs::read_to_string(dir.join("out/bodies.csv")).unwrap();
     let rows: Vec<Vec<&str>> = bodies
