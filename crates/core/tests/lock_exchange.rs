@@ -45,29 +45,17 @@ fn froude_numbers() -> (f64, f64) {
     (fr(&dense), fr(&light))
 }
 
-/// A regression bound, not the target: both fronts within 30 % of the experiments'
-/// 0.48. Measured 0.401 (dense) and 0.375 (light), 16 % and 22 % short; the paper's scheme
-/// (the defaults) gives 0.08 / 0.18 over 0–4 s, so this fails if the quiet scheme or the
-/// front reading regresses. The issue's 10 % is the ignored test below.
+/// The issue's target at depth / d0 = 15: both fronts within 10 % of the experiments'
+/// 0.48. Measured 0.445 (dense) and 0.448 (light), 7.3 % and 6.7 % short (README,
+/// "Density-driven flow"). At depth / d0 = 30 (the README's measurement, six minutes: not
+/// a test) the light front is 10.4 % short, just outside.
 #[test]
-fn lock_exchange_fronts_run_within_a_regression_bound_of_the_experiments() {
+fn lock_exchange_fronts_run_at_the_experiments_froude_number() {
     let (dense, light) = froude_numbers();
     for (name, fr) in [("dense", dense), ("light", light)] {
         assert!(
-            (fr / FR_EXPERIMENTS - 1.0).abs() < 0.30,
+            (fr / FR_EXPERIMENTS - 1.0).abs() < 0.10,
             "{name} front Fr = {fr:.3}, experiments {FR_EXPERIMENTS}"
         );
     }
-}
-
-/// The issue's target: both fronts within 10 % of 0.48 at depth / d0 = 15 (and 30, the
-/// README's measurement). Not met (16 % and 22 % short at 15).
-#[test]
-#[ignore = "known failure: Fr 0.401 / 0.375 against 0.48 ± 10 % (issue 12)"]
-fn lock_exchange_fronts_run_at_the_experiments_froude_number() {
-    let (dense, light) = froude_numbers();
-    assert!(
-        (dense / FR_EXPERIMENTS - 1.0).abs() < 0.10 && (light / FR_EXPERIMENTS - 1.0).abs() < 0.10,
-        "Fr dense {dense:.3}, light {light:.3}, experiments {FR_EXPERIMENTS}"
-    );
 }
