@@ -189,9 +189,9 @@ impl Consumer for RrdRecorder {
             // bodies, gates after them), −1 for the fixed walls.
             let body = rerun::AnyValues::default().with_component::<rerun::components::Scalar>(
                 "body",
-                idx.iter().map(|&i| match f.body.get(i) {
-                    Some(&b) if b != crate::solver::NO_BODY => b as f64,
-                    _ => -1.0,
+                idx.iter().map(|&i| match f.body_of(i) {
+                    crate::solver::NO_BODY => -1.0,
+                    b => f64::from(b),
                 }),
             );
             self.rec

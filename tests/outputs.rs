@@ -280,10 +280,16 @@ for f in files:
     m = meshio.read(os.path.join(d, f))
     print(f, len(m.points), ','.join(sorted(m.point_data)))
 "#;
+    meshio_script(script, pvd_dir)
+}
+
+/// Runs a Python `script` (which imports meshio) with the folder `dir` as its argument and
+/// returns what it printed.
+fn meshio_script(script: &str, dir: &Path) -> String {
     let out = Command::new("python3")
         .arg("-c")
         .arg(script)
-        .arg(pvd_dir)
+        .arg(dir)
         .output()
         .expect("python3 with meshio");
     assert!(
@@ -400,18 +406,7 @@ for e in ET.parse(os.path.join(d, 'particles.pvd')).getroot().iter('DataSet'):
     b = meshio.read(os.path.join(d, e.get('file'))).point_data['body']
     print(b.dtype, int(np.sum(b == 0)), int(np.sum(b == -1)), len(b))
 "#;
-    let out = Command::new("python3")
-        .arg("-c")
-        .arg(script)
-        .arg(dir.join("vtk"))
-        .output()
-        .expect("python3 with meshio");
-    assert!(
-        out.status.success(),
-        "meshio failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = meshio_script(script, &dir.join("vtk"));
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 3, "{text}");
     for l in lines {

@@ -637,14 +637,7 @@ impl ViewerApp {
             .include_y(0.0)
             .include_y(1.0)
             .x_axis_label("t (s)")
-            .show(ui, |p| {
-                let colors = crate::plot::SERIES_RGB.iter().cycle();
-                for ((name, pts), &(r, g, b)) in series.probes.iter().zip(colors) {
-                    p.line(
-                        Line::new(name.clone(), thin(pts)).color(egui::Color32::from_rgb(r, g, b)),
-                    );
-                }
-            });
+            .show(ui, |p| probe_lines(p, &series.probes, thin));
         if !series.pressure_probes.is_empty() {
             ui.label(PRESSURE_PLOT_LABEL);
             Plot::new("pressure_probes")
@@ -653,15 +646,7 @@ impl ViewerApp {
                 .legend(Legend::default())
                 .include_y(0.0)
                 .x_axis_label("t (s)")
-                .show(ui, |p| {
-                    let colors = crate::plot::SERIES_RGB.iter().cycle();
-                    for ((name, pts), &(r, g, b)) in series.pressure_probes.iter().zip(colors) {
-                        p.line(
-                            Line::new(name.clone(), thin_peaks(pts))
-                                .color(egui::Color32::from_rgb(r, g, b)),
-                        );
-                    }
-                });
+                .show(ui, |p| probe_lines(p, &series.pressure_probes, thin_peaks));
         }
         for (title, pts, unit) in [
             ("v_max", &series.v_max, "m/s"),
@@ -797,6 +782,20 @@ impl ViewerApp {
             };
             ui.colored_label(color, msg);
         }
+    }
+}
+
+/// One line per probe, in the probe colours of fig4.png, each series thinned by `thin`.
+fn probe_lines(
+    p: &mut egui_plot::PlotUi,
+    series: &[(String, Vec<[f64; 2]>)],
+    thin: fn(&[[f64; 2]]) -> Vec<[f64; 2]>,
+) {
+    let colors = crate::plot::SERIES_RGB.iter().cycle();
+    for ((name, pts), &(r, g, b)) in series.iter().zip(colors) {
+        p.line(
+            egui_plot::Line::new(name.clone(), thin(pts)).color(egui::Color32::from_rgb(r, g, b)),
+        );
     }
 }
 
