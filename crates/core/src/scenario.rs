@@ -829,6 +829,27 @@ impl Scenario {
                 ),
             ));
         }
+        // The pressure walls reach floor(re_gradient) layers into the wall; each needs the
+        // layers within its number-density radius behind it, or its n* is cut short by the
+        // wall's outer side, the free-surface test (24) takes it for the free surface and
+        // p = 0 is imposed inside the wall (measured: the closed Rayleigh–Taylor box with
+        // 4 d0 radii in 4 layers lost a particle through its lid's corner at 0.11 s).
+        let needed =
+            (ph.re_gradient + 1e-9).floor() as u32 + (ph.re_number_density + 1e-9).floor() as u32;
+        if self.tank.wall_layers < needed {
+            return Err(Self::invalid(
+                file,
+                "tank.wall_layers",
+                format!(
+                    "{} layers are too few for re_gradient = {} and re_number_density = {} d0: the wall's pressure walls reach {} layers deep and each needs {} more behind it for its number density, so at least {needed} layers (set tank.wall_layers = {needed})",
+                    self.tank.wall_layers,
+                    ph.re_gradient,
+                    ph.re_number_density,
+                    (ph.re_gradient + 1e-9).floor(),
+                    (ph.re_number_density + 1e-9).floor(),
+                ),
+            ));
+        }
         Ok(())
     }
 

@@ -127,7 +127,11 @@ fn column_stays_put(r: &common::Run, surface: f64, d0: f64) {
 /// steps (1968 → 1164 Pa) and recovers; with `"hydrostatic"` it moves at 0.03–0.13 m/s and
 /// the bed pressure swings 660–4360 Pa from step to step: the surface value itself stirs
 /// the column (suspect: its normal from the number density's gradient, which the
-/// disorder turns from step to step). Not resolved.
+/// disorder turns from step to step). Sixth sitting: the growth is exponential from the
+/// start (1e-4 m/s at 0.05 s, e-folding about 0.3 s) with either surface value, without
+/// shifting or collisions, with g/4 and with 10 ν, and per step rather than per second
+/// (Δt ≤ 0.5, 1, 2 ms: about the same rms at the same step count); a closed box at rest
+/// grows too (README, "Walls thick enough for the radii"). Not resolved.
 #[test]
 #[ignore = "known failure: after 1.5 s the quiet column's pressure jumps by up to 95 % between frames (mean at 3 cm −12.7 %)"]
 fn the_quiet_scheme_with_its_surface_at_the_top_is_hydrostatic() {

@@ -3,7 +3,7 @@
 
 use sediment_mps_core::linalg::Preconditioner;
 use sediment_mps_core::scenario::{GOTOH_FREDSOE_2000, Scenario};
-use sediment_mps_core::solver::Solver;
+use sediment_mps_core::solver::{Kind, Solver};
 
 /// The bits of one run: the last PPE's row offsets, columns, values and source, and the
 /// particles' positions.
@@ -55,4 +55,54 @@ fn one_and_two_threads_assemble_bit_identical_ppe_matrices() {
     assert!(one.2 == two.2, "matrix values differ");
     assert!(one.3 == two.3, "sources differ");
     assert!(one.4 == two.4, "positions differ");
+}
+
+/// The free-surface test (24) on wall particles. A wall particle's number density is cut
+/// short by the wall's own outer side if the wall is thinner than the layers its pressure
+/// walls reach (floor(re_gradient)) plus those their number density needs behind them
+/// (floor(re_number_density)); the test then takes the deep pressure walls for the free
+/// surface and holds them at p = 0 inside the wall. The closed Rayleigh–Taylor box with
+/// `re_gradient = 4` in 4 layers had 88 such at the first step and lost a particle through
+/// its lid's corner at 0.11 s. So such a scenario is refused, naming the field and the
+/// layers it needs; with them (6, the tank's walls and the lid) no pressure wall of the
+/// closed box is on the free surface.
+#[test]
+fn walls_thinner_than_their_pressure_walls_need_are_refused_and_thick_ones_have_no_free_surface() {
+    let rt = include_str!("../../../assets/scenarios/rayleigh-taylor.toml")
+        .replace("[physics]", "[physics]\nre_gradient = 4.0");
+    let err = Scenario::from_toml(&rt, "rt.toml").unwrap_err().to_string();
+    for part in [
+        "rt.toml",
+        "tank.wall_layers",
+        "re_gradient = 4",
+        "at least 6",
+    ] {
+        assert!(
+            err.contains(part),
+            "the error does not name {part:?}: {err}"
+        );
+    }
+    let thick = rt
+        .replace("height = 0.42", "height = 0.43\nwall_layers = 6")
+        .replace("y = [0.4, 0.42]", "y = [0.4, 0.43]");
+    let setup = Scenario::from_toml(&thick, "rt.toml").unwrap().setup();
+    let mut solver = Solver::new(setup.params);
+    let mut state = setup.state;
+    solver.step(&mut state).unwrap();
+    let parts = &state.particles;
+    let re_g = solver.kernels.gradient.re;
+    let pressure_wall = |i: usize| {
+        parts.kind[i] == Kind::Wall
+            && (0..parts.len())
+                .any(|j| parts.kind[j].is_fluid() && (parts.pos[j] - parts.pos[i]).length() <= re_g)
+    };
+    let walls: Vec<usize> = (0..parts.len()).filter(|&i| pressure_wall(i)).collect();
+    let on_surface = walls.iter().filter(|&&i| parts.free_surface[i]).count();
+    assert!(walls.len() > 500, "{} pressure walls", walls.len());
+    assert_eq!(
+        on_surface,
+        0,
+        "{on_surface} of {} pressure walls of the closed box on the free surface",
+        walls.len()
+    );
 }
