@@ -834,19 +834,20 @@ impl Scenario {
         // wall's outer side, the free-surface test (24) takes it for the free surface and
         // p = 0 is imposed inside the wall (measured: the closed Rayleigh–Taylor box with
         // 4 d0 radii in 4 layers lost a particle through its lid's corner at 0.11 s).
-        let needed =
-            (ph.re_gradient + 1e-9).floor() as u32 + (ph.re_number_density + 1e-9).floor() as u32;
+        // Whole layers within a radius (in d0; a radius of exactly k d0 reaches layer k).
+        let layers_within = |re: f64| (re + 1e-9).floor() as u32;
+        let (pressure_layers, behind) = (
+            layers_within(ph.re_gradient),
+            layers_within(ph.re_number_density),
+        );
+        let needed = pressure_layers + behind;
         if self.tank.wall_layers < needed {
             return Err(Self::invalid(
                 file,
                 "tank.wall_layers",
                 format!(
-                    "{} layers are too few for re_gradient = {} and re_number_density = {} d0: the wall's pressure walls reach {} layers deep and each needs {} more behind it for its number density, so at least {needed} layers (set tank.wall_layers = {needed})",
-                    self.tank.wall_layers,
-                    ph.re_gradient,
-                    ph.re_number_density,
-                    (ph.re_gradient + 1e-9).floor(),
-                    (ph.re_number_density + 1e-9).floor(),
+                    "{} layers are too few for re_gradient = {} and re_number_density = {} d0: the wall's pressure walls reach {pressure_layers} layers deep and each needs {behind} more behind it for its number density, so at least {needed} layers (set tank.wall_layers = {needed})",
+                    self.tank.wall_layers, ph.re_gradient, ph.re_number_density,
                 ),
             ));
         }
