@@ -596,7 +596,8 @@ fn held_box_force(text: &str, window: [f64; 2]) -> (DVec2, f64, usize) {
 /// - Free: the mean draft over t ∈ [0.5, 1] s is Archimedes' 5 cm within 2 % (the issue's
 ///   tolerance; a fictitious mass changes no steady state). Measured −1.4 % (0.70 mm
 ///   high); over 1–2 s of a 2 s run (example `floating_box`) −1.1 %, with a largest swing
-///   of 1.53 mm (3.1 %: the issue's "within 2 % over 2 s" is not met by the swing), 2.15 mm
+///   of 1.90 mm (3.8 %: the issue's "within 2 % over 2 s" is not met by the swing; 2.23 mm
+///   before the extrapolated walls carried the body's acceleration), 2.15 mm
 ///   with a fictitious mass of 8 kg/m and 5.1 mm without one.
 #[test]
 fn a_light_box_with_the_quiet_scheme_floats_at_its_archimedes_draft() {
@@ -921,4 +922,115 @@ fn the_viscous_force_on_an_oscillating_plate_is_stokes_shear() {
     );
     assert!((amp / amp0 - 1.0).abs() <= 0.15);
     assert!((phase - phase0).abs() <= 0.15);
+}
+
+/// A container of wall particles (one prescribed body: a floor and two side walls, 4
+/// layers) holding 10 cm of water, at rest until t = 0 and then lifted with a constant
+/// acceleration `a` (a table row every 0.125 ms, finer than the steps, so that each step's
+/// velocity change is a Δt; the table runs past the end of the run, so the lift never
+/// stops inside it), with the default scheme's wall pressures extrapolated from the water.
+fn lifted_container(a: f64) -> String {
+    let rows: Vec<String> = (0..=4000)
+        .map(|i| {
+            let t = 0.5 * i as f64 / 4000.0;
+            format!("[{t:.7}, 0.0, {:.12}]", 0.5 * a * t * t)
+        })
+        .collect();
+    format!(
+        r#"
+name = "lifted container"
+[physics]
+d0 = 0.01
+[time]
+start = -0.2
+end = 0.4
+[tank]
+width = 0.5
+height = 1.0
+[[blocks]]
+phase = "liquid"
+x = [0.14, 0.36]
+y = [0.14, 0.24]
+[[bodies]]
+name = "container"
+blocks = [{{ x = [0.1, 0.4], y = [0.1, 0.14] }}, {{ x = [0.1, 0.14], y = [0.14, 0.34] }}, {{ x = [0.36, 0.4], y = [0.14, 0.34] }}]
+motion = [{}]
+[stabilization]
+wall_pressure = "extrapolated"
+[output]
+interval = 0.01
+"#,
+        rows.join(", ")
+    )
+}
+
+/// Extrapolated wall pressures carry the wall's acceleration (Adami, Hu & Adams 2012):
+/// water in a container lifted with a = g/2 is at rest in the container, so its pressure
+/// rises with depth as ρ (g + a) (Newton's second law for the water; source: the
+/// scenario's numbers), and the container's floor, extrapolated from the water above it
+/// with ρ (g − a_w)·(r_w − r_f), continues that field into the wall. Over the steps in
+/// t ∈ [0.15, 0.4] s (after the start of the lift), at a = 0 and a = g/2: the water's
+/// least-squares pressure gradient (columns 3 d0 clear of the side walls, free surface
+/// left out) within 5 % of ρ (g + a), as the hydrostatic tests ask at rest; and the floor's
+/// first layer under those columns on the water's fitted line within ρ a d0 / 2 = 24.5 Pa,
+/// half of what a floor extrapolated with g alone would miss in an unchanged field (its
+/// fluid neighbours lie at least d0 above it). Measured: at rest +0.35 %, −1.9 Pa; lifted
+/// −1.24 %, +7.2 Pa; extrapolated with g alone (the code before) −33.6 Pa, the water
+/// taking up part of the miss.
+#[test]
+fn extrapolated_wall_pressures_carry_the_walls_acceleration() {
+    let (rho, g, d0) = (1000.0, 9.81, 0.01);
+    for a in [0.0, 0.5 * g] {
+        let (n, slope, offset) = container_pressures(a);
+        eprintln!(
+            "a = {a} m/s², {n} steps: the water's pressure gradient {:.1} Pa/m against ρ(g + a) = {:.1} ({:+.2} %); the floor off the water's line by {offset:+.2} Pa",
+            -slope,
+            rho * (g + a),
+            100.0 * (-slope / (rho * (g + a)) - 1.0),
+        );
+        assert!(n > 200);
+        assert!((-slope / (rho * (g + a)) - 1.0).abs() < 0.05);
+        assert!(offset.abs() < (0.5 * rho * a * d0).max(5.0));
+    }
+}
+
+/// Runs [`lifted_container`] to 0.4 s and returns, over the steps from 0.15 s on, their
+/// number, the mean of the water's least-squares pressure gradient dp/dy and the mean
+/// offset of the floor's first layer from the water's fitted line (Pa).
+fn container_pressures(a: f64) -> (usize, f64, f64) {
+    let setup = Scenario::from_toml(&lifted_container(a), "lifted container")
+        .unwrap()
+        .setup();
+    let mut solver = Solver::new(setup.params);
+    let mut state = setup.state;
+    let (mut slope, mut offset, mut n) = (0.0, 0.0, 0usize);
+    while state.time < 0.4 {
+        solver.step(&mut state).expect("the step runs");
+        if state.time < 0.15 {
+            continue;
+        }
+        let p = &state.particles;
+        let lift = state.bodies[0].displacement.y;
+        let inner = |i: usize| (0.17..0.33).contains(&p.pos[i].x);
+        // The water's pressure against height: least squares p = c + s y.
+        let (mut sy, mut sp, mut syy, mut syp, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Liquid && !p.free_surface[i] && inner(i) {
+                let (y, q) = (p.pos[i].y, p.pressure[i]);
+                (sy, sp, syy, syp, m) = (sy + y, sp + q, syy + y * y, syp + y * q, m + 1.0);
+            }
+        }
+        let s = (m * syp - sy * sp) / (m * syy - sy * sy);
+        let c = (sp - s * sy) / m;
+        // The floor's first layer, half a particle under its face.
+        let floor: Vec<usize> = (0..p.len())
+            .filter(|&i| p.body[i] == 0 && inner(i) && (p.pos[i].y - lift - 0.135).abs() < 1e-9)
+            .collect();
+        assert_eq!(floor.len(), 16, "the floor's first layer under the columns");
+        let pw = floor.iter().map(|&i| p.pressure[i]).sum::<f64>() / floor.len() as f64;
+        slope += s;
+        offset += pw - (c + s * (0.135 + lift));
+        n += 1;
+    }
+    (n, slope / n as f64, offset / n as f64)
 }

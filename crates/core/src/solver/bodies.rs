@@ -110,9 +110,13 @@ pub struct BodyState {
     #[serde(default)]
     pub left: bool,
     /// The reference point's acceleration in the last step (m/s²), which the fictitious
-    /// mass of a free body reads ([`BodyMotion::Free`]).
+    /// mass of a free body reads ([`BodyMotion::Free`]), and the extrapolated wall
+    /// pressures of the next step ([`Predicted::acceleration`]).
     #[serde(default)]
     pub acceleration: DVec2,
+    /// The angular acceleration in the last step (rad/s²).
+    #[serde(default)]
+    pub angular_acceleration: f64,
 }
 
 impl BodySpec {
@@ -227,6 +231,12 @@ pub(super) struct Predicted {
     pub angle: Vec<f64>,
     pub velocity: Vec<DVec2>,
     pub angular_velocity: Vec<f64>,
+    /// The change of the body's velocity into this step over Δt: the acceleration the
+    /// fluid beside it must take in the step ([`wall_accelerations`]). A prescribed body's
+    /// (v_step − v_last)/Δt; a free body's velocity for the step is v_last + Δt_last a_last,
+    /// so its a_last; zero while held.
+    pub acceleration: Vec<DVec2>,
+    pub angular_acceleration: Vec<f64>,
 }
 
 /// At the start of a step from `time` of length `dt`: each body's velocity for the step and
@@ -248,22 +258,30 @@ pub(super) fn start_step(
                     interpolate_angle(rotation, time),
                     interpolate_angle(rotation, time + dt),
                 );
+                let (v, omega) = ((d1 - d0) / dt, (a1 - a0) / dt);
                 pr.displacement.push(d1);
-                pr.velocity.push((d1 - d0) / dt);
+                pr.velocity.push(v);
                 pr.angle.push(a1);
-                pr.angular_velocity.push((a1 - a0) / dt);
+                pr.angular_velocity.push(omega);
+                pr.acceleration.push((v - st.velocity) / dt);
+                pr.angular_acceleration
+                    .push((omega - st.angular_velocity) / dt);
             }
             BodyMotion::Free { .. } if spec.held(time) => {
                 pr.displacement.push(st.displacement);
                 pr.velocity.push(DVec2::ZERO);
                 pr.angle.push(st.angle);
                 pr.angular_velocity.push(0.0);
+                pr.acceleration.push(DVec2::ZERO);
+                pr.angular_acceleration.push(0.0);
             }
             BodyMotion::Free { .. } => {
                 pr.displacement.push(st.displacement + dt * st.velocity);
                 pr.velocity.push(st.velocity);
                 pr.angle.push(st.angle + dt * st.angular_velocity);
                 pr.angular_velocity.push(st.angular_velocity);
+                pr.acceleration.push(st.acceleration);
+                pr.angular_acceleration.push(st.angular_acceleration);
             }
         }
     }
@@ -299,14 +317,44 @@ pub(super) fn predicted_positions(
     }
 }
 
+/// Each particle's acceleration in the step at its predicted place r*: a body particle's
+/// a + α (x − c)⊥ − ω² (x − c) about the body's predicted reference point c (the rigid
+/// motion's, centripetal part included), zero for every other particle. The extrapolated
+/// wall pressures read it (Adami, Hu & Adams 2012: p_w carries ρ_f (g − a_w)·(r_w − r_f)),
+/// so that a wall that accelerates pushes the fluid beside it with the pressure gradient
+/// that acceleration needs.
+pub(super) fn wall_accelerations(
+    specs: &[BodySpec],
+    pr: &Predicted,
+    parts: &Particles,
+    pos_star: &[DVec2],
+) -> Vec<DVec2> {
+    (0..parts.len())
+        .map(|i| {
+            let b = parts.body[i];
+            if b == NO_BODY {
+                return DVec2::ZERO;
+            }
+            let b = b as usize;
+            let r = pos_star[i] - (specs[b].centre + pr.displacement[b]);
+            let omega = pr.angular_velocity[b];
+            pr.acceleration[b] + pr.angular_acceleration[b] * r.perp() - omega * omega * r
+        })
+        .collect()
+}
+
 /// How a body particle's pressure reaches its faces ([`pressure_forces`]).
 pub(super) struct FacePressure<'a> {
     /// The wall particles whose pressure was extrapolated from the fluid around them
     /// (`wall_pressure = "extrapolated"`), ascending; empty otherwise.
     pub extrapolated: &'a [usize],
-    /// The hydrostatic pressure gradient ρ_l g (Pa/m) that carries an extrapolated
-    /// pressure from the particle's centre to its faces.
-    pub gradient: DVec2,
+    /// The liquid's density ρ_l and gravity: the pressure gradient ρ_l (g − a_w) (Pa/m)
+    /// carries an extrapolated pressure from the particle's centre to its faces.
+    pub density: f64,
+    pub gravity: DVec2,
+    /// Each particle's acceleration ([`wall_accelerations`]), where the wall pressures
+    /// were extrapolated.
+    pub wall_acceleration: &'a [DVec2],
 }
 
 /// The fluid's pressure force and torque on each body: −Σ p_f e d0 over the exposed faces e
@@ -315,7 +363,7 @@ pub(super) struct FacePressure<'a> {
 /// The particle's own pressure p_w after the correction is read at its centre, half a
 /// particle inside the outline. Where it was extrapolated from the fluid around it
 /// (`wall_pressure = "extrapolated"`) it is that fluid's hydrostatic field at the centre by
-/// construction, so its faces get p_f = p_w + ρ_l g·e d0/2: the field carried on to the
+/// construction, so its faces get p_f = p_w + ρ_l (g − a_w)·e d0/2: the field carried on to the
 /// outline, without which a body floating at its draft T would read ρ g (T − d0/2) on its
 /// keel and sink half a particle (10 % of the floating box's draft at d0 = 1 cm). A solved
 /// wall pressure is not a field value at a known point (the PPE treats the wall particle
@@ -343,10 +391,12 @@ pub(super) fn pressure_forces(
         if faces.extrapolated.binary_search(&i).is_ok() {
             // Each exposed face on its own: the lattice's faces are along ±x and ±y.
             let local = parts.face[i];
+            let a = faces.wall_acceleration.get(i).copied().unwrap_or_default();
+            let gradient = faces.density * (faces.gravity - a);
             for e in [DVec2::new(local.x, 0.0), DVec2::new(0.0, local.y)] {
                 if e != DVec2::ZERO {
                     let e = rot.rotate(e.normalize());
-                    f -= faces.gradient.dot(e) * 0.5 * d0 * d0 * e;
+                    f -= gradient.dot(e) * 0.5 * d0 * d0 * e;
                 }
             }
         }
@@ -454,6 +504,8 @@ pub(super) fn finish_step(
         );
         match &spec.motion {
             BodyMotion::Prescribed { .. } => {
+                st.acceleration = pr.acceleration[b];
+                st.angular_acceleration = pr.angular_acceleration[b];
                 st.displacement = pr.displacement[b];
                 st.velocity = pr.velocity[b];
                 st.angle = pr.angle[b];
@@ -473,13 +525,17 @@ pub(super) fn finish_step(
                     (*mass * gravity + force + *fictitious_mass * st.acceleration)
                         / (*mass + *fictitious_mass)
                 };
-                let mut omega = st.angular_velocity;
+                let (mut omega, mut alpha) = (st.angular_velocity, 0.0);
                 match dof {
                     FreeMotion::Heave => a.x = 0.0,
-                    FreeMotion::Planar => omega += dt * torque / *moment_of_inertia,
+                    FreeMotion::Planar => {
+                        omega += dt * torque / *moment_of_inertia;
+                        alpha = torque / *moment_of_inertia;
+                    }
                 }
                 let v = st.velocity + dt * a;
                 st.acceleration = a;
+                st.angular_acceleration = alpha;
                 st.velocity = v;
                 st.angular_velocity = omega;
                 st.displacement += dt * v;

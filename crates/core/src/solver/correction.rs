@@ -8,8 +8,9 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Writes every particle's pressure, and the fluid particles' u_{k+1} and r_{k+1}, into
-/// `parts`. `nb` are the neighbours at r*, `star` u* and r*, `ppe` the solved system.
-/// Returns, with `wall_pressure = "extrapolated"`, the wall particles whose pressure was
+/// `parts`. `nb` are the neighbours at r*, `star` u* and r*, `ppe` the solved system,
+/// `wall_acceleration` each particle's acceleration in the step where bodies move
+/// ([`super::bodies::wall_accelerations`]; empty: every wall at rest). Returns, with `wall_pressure = "extrapolated"`, the wall particles whose pressure was
 /// extrapolated from fluid around them (ascending; empty otherwise).
 pub(super) fn correct(
     cx: StepContext,
@@ -17,6 +18,7 @@ pub(super) fn correct(
     nb: &NeighborList,
     star: &Predicted,
     ppe: &PpeSystem,
+    wall_acceleration: &[DVec2],
 ) -> Vec<usize> {
     let StepContext { p, dt, .. } = cx;
     set_pressures(
@@ -25,7 +27,7 @@ pub(super) fn correct(
         p.stabilization.negative_pressure_clamp,
     );
     let extrapolated = if p.stabilization.wall_pressure == WallPressure::Extrapolated {
-        extrapolate_wall_pressures(cx, parts, nb, &star.pos, ppe)
+        extrapolate_wall_pressures(cx, parts, nb, &star.pos, ppe, wall_acceleration)
     } else {
         Vec::new()
     };
@@ -177,9 +179,10 @@ fn min_neighbour_pressure(
 }
 
 /// The pressure walls' pressures for the gradient from the fluid around them (Adami, Hu &
-/// Adams 2012, J. Comput. Phys. 231, 7057–7075): p_w = Σ_f (p_f + ρ_f g·(r_w − r_f)) w / Σ_f w
-/// over the fluid neighbours within the gradient radius, not below zero where the fluid's
-/// negative pressures are clamped. The solved wall
+/// Adams 2012, J. Comput. Phys. 231, 7057–7075, eq. 27):
+/// p_w = Σ_f (p_f + ρ_f (g − a_w)·(r_w − r_f)) w / Σ_f w over the fluid neighbours within
+/// the gradient radius, a_w the wall's acceleration (a moving body's; zero for fixed
+/// walls), not below zero where the fluid's negative pressures are clamped. The solved wall
 /// pressures need not carry the horizontal pressure gradient of the fluid above them.
 /// Returns the walls extrapolated (those with fluid within the radius), ascending.
 fn extrapolate_wall_pressures(
@@ -188,6 +191,7 @@ fn extrapolate_wall_pressures(
     nb: &NeighborList,
     pos: &[DVec2],
     ppe: &PpeSystem,
+    wall_acceleration: &[DVec2],
 ) -> Vec<usize> {
     let StepContext { p, k, .. } = cx;
     let re = k.gradient.re;
@@ -196,13 +200,17 @@ fn extrapolate_wall_pressures(
         .filter(|&i| kind[i] == super::Kind::Wall && ppe.in_pressure(kind, i))
         .map(|w| {
             let (mut num, mut den) = (0.0, 0.0);
+            let g = match wall_acceleration.get(w) {
+                Some(&a) => p.gravity - a,
+                None => p.gravity,
+            };
             for &j in nb.of(w) {
                 let j = j as usize;
                 if !kind[j].is_fluid() {
                     continue;
                 }
                 let wt = crate::kernel::weight((pos[j] - pos[w]).length(), re);
-                num += (pressure[j] + p.density(kind[j]) * p.gravity.dot(pos[w] - pos[j])) * wt;
+                num += (pressure[j] + p.density(kind[j]) * g.dot(pos[w] - pos[j])) * wt;
                 den += wt;
             }
             (

@@ -623,14 +623,23 @@ impl Solver {
                 unknowns: matrix.nrows(),
                 source,
             })?;
-        // The pressure gradient corrects u* and r* (8), (12).
+        // The pressure gradient corrects u* and r* (8), (12); extrapolated wall pressures
+        // carry the moving walls' accelerations.
+        let wall_acceleration = match &predicted {
+            Some(pr) if p.stabilization.wall_pressure == WallPressure::Extrapolated => {
+                bodies::wall_accelerations(&p.bodies, pr, &state.particles, &star.pos)
+            }
+            _ => Vec::new(),
+        };
         let extrapolated = timers.time(Stage::Correction, || {
-            correction::correct(cx, &mut state.particles, nb, star, ppe)
+            correction::correct(cx, &mut state.particles, nb, star, ppe, &wall_acceleration)
         });
         if let Some(pr) = &predicted {
             let faces = bodies::FacePressure {
                 extrapolated: &extrapolated,
-                gradient: p.density(Kind::Liquid) * p.gravity,
+                density: p.density(Kind::Liquid),
+                gravity: p.gravity,
+                wall_acceleration: &wall_acceleration,
             };
             let forces =
                 bodies::pressure_forces(&p.bodies, pr, &state.particles, &star.pos, p.d0, faces);
