@@ -1,14 +1,20 @@
 //! Runs a scenario with one free body and prints the body's heave every 0.05 s: its
 //! displacement, velocity and the fluid's force, and the mean and largest departure of the
 //! displacement after its release, and the mean vertical force (pressure and viscous)
-//! over the run's second half.
+//! over the run's second half. For a box in heave it then compares the heave after the
+//! release with linear potential theory of the same box in the same closed tank
+//! (`linear_heave`): the box's width, keel and mass from its particles and the scenario,
+//! its Archimedes draft and the water's final level from the areas; the natural
+//! frequencies, a two-cosine fit of the run, and the rms difference from the theory's
+//! free decay.
 //!
 //!     cargo run --release -p sediment-mps-core --example floating_box -- FILE [THREADS]
 //!
 //! FILE: a scenario like the floating box of `crates/core/tests/bodies.rs`.
 
+use sediment_mps_core::linear_heave::{BoxInTank, fit_two_modes};
 use sediment_mps_core::scenario::Scenario;
-use sediment_mps_core::solver::Solver;
+use sediment_mps_core::solver::{BodyMotion, FreeMotion, Kind, Solver};
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -18,6 +24,47 @@ fn main() -> anyhow::Result<()> {
     let release = scenario.bodies[0].release_at.unwrap_or(f64::NEG_INFINITY);
     let setup = scenario.setup();
     let end = setup.end_time;
+    // The linear theory's box: its width and keel from its particles, the water's final
+    // level L from the areas (fluid plus the displaced M/ρ over the tank's width).
+    let theory = match setup.params.bodies[0].motion {
+        BodyMotion::Free {
+            dof: FreeMotion::Heave,
+            mass,
+            ..
+        } => {
+            let (p, d0) = (&setup.state.particles, setup.params.d0);
+            let body: Vec<usize> = (0..p.len()).filter(|&i| p.body[i] == 0).collect();
+            let (lo, hi) = body
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &i| {
+                    (a.min(p.pos[i].x), b.max(p.pos[i].x))
+                });
+            let keel = body
+                .iter()
+                .map(|&i| p.pos[i].y)
+                .fold(f64::INFINITY, f64::min)
+                - 0.5 * d0;
+            let rho = setup.params.density(Kind::Liquid);
+            let (width, beam) = (scenario.tank.width, hi - lo + d0);
+            let level = (setup.state.particles.fluid_count() as f64 * d0 * d0 + mass / rho) / width;
+            let draft = mass / (rho * beam);
+            Some((
+                BoxInTank {
+                    tank_width: width,
+                    depth: level,
+                    beam,
+                    draft,
+                    mass,
+                    density: rho,
+                    gravity: -setup.params.gravity.y,
+                    terms: (40, 60),
+                },
+                keel - (level - draft),
+            ))
+        }
+        _ => None,
+    };
+    let mut heave = Vec::new();
     let mut solver = Solver::new(setup.params);
     let mut state = setup.state;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -33,6 +80,9 @@ fn main() -> anyhow::Result<()> {
             if state.time >= half {
                 force += b.force.y + b.viscous_force.y;
                 steps += 1;
+            }
+            if state.time > release.max(0.0) {
+                heave.push((state.time - release.max(0.0), b.displacement.y));
             }
             if state.time >= release {
                 sum += b.displacement.y;
@@ -58,5 +108,48 @@ fn main() -> anyhow::Result<()> {
         1000.0 * worst,
         force / steps.max(1) as f64
     );
+    if let Some((tank, z0)) = theory {
+        let decay = tank.free_decay(z0, 40.0);
+        let w = &decay.frequencies;
+        println!(
+            "linear theory: B = {:.3} m, T = {:.4} m, L = {:.4} m, released {:.2} mm above equilibrium; modes {:?} rad/s, amplitudes {:?} mm; a(ω1) = {:.2} kg/m",
+            tank.beam,
+            tank.draft,
+            tank.depth,
+            1000.0 * z0,
+            w.iter()
+                .map(|w| (w * 1e4).round() / 1e4)
+                .collect::<Vec<_>>(),
+            decay
+                .amplitudes
+                .iter()
+                .map(|c| (c * 1e6).round() / 1e3)
+                .collect::<Vec<_>>(),
+            tank.added_mass(w[0])
+        );
+        // A box released at its equilibrium has no decay to fit.
+        if z0.abs() > 0.02 * tank.draft && w.len() >= 2 {
+            let z: Vec<(f64, f64)> = heave.iter().map(|&(t, dy)| (t, dy + z0)).collect();
+            let fit = fit_two_modes(&z, [w[0], w[1]], 0.3);
+            let rms = (z
+                .iter()
+                .map(|&(t, z)| (z - decay.heave(t)).powi(2))
+                .sum::<f64>()
+                / z.len() as f64)
+                .sqrt();
+            println!(
+                "fit of the run: ω {:.3}, {:.3} rad/s ({:+.2} %, {:+.2} %), amplitudes {:.2}, {:.2} mm, level {:+.2} mm from Archimedes', residual {:.2} mm; rms difference from the theory's decay {:.2} mm",
+                fit.frequencies[0],
+                fit.frequencies[1],
+                100.0 * (fit.frequencies[0] / w[0] - 1.0),
+                100.0 * (fit.frequencies[1] / w[1] - 1.0),
+                1000.0 * fit.amplitudes[0],
+                1000.0 * fit.amplitudes[1],
+                1000.0 * fit.equilibrium,
+                1000.0 * fit.rms,
+                1000.0 * rms
+            );
+        }
+    }
     Ok(())
 }

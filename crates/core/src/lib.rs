@@ -16,6 +16,7 @@ pub mod checkpoint;
 pub mod geometry;
 pub mod kernel;
 pub mod linalg;
+pub mod linear_heave;
 pub mod mixture;
 pub mod operators;
 pub mod pipeline;

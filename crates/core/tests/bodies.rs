@@ -7,6 +7,7 @@ mod common;
 use common::{builtin, run};
 use glam::DVec2;
 use sediment_mps_core::checkpoint::{Checkpoint, CheckpointPlan};
+use sediment_mps_core::linear_heave::{BoxInTank, fit_two_modes};
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
 use sediment_mps_core::solver::{Kind, NO_BODY, Solver};
@@ -585,65 +586,97 @@ fn held_box_force(text: &str, window: [f64; 2]) -> (DVec2, f64, usize) {
 /// The floating box with the quiet scheme of README "Density-driven flow", its free surface
 /// at the water's top (`free_surface_pressure = "hydrostatic"`) and a fictitious mass of
 /// ρ π B²/8 = 15.7 kg/m (a flat plate's heave added mass, the order of the box's; Baek &
-/// Karniadakis 2012's stabilised coupling, `BodyMotion::Free`), held for 0.5 s and then
-/// free for 1 s.
-/// - Held (t ∈ [−0.25, 0) s): its pressure force is the buoyancy ρ g B T = 98.1 N/m within
-///   5 %, the project's hydrostatic tolerance. That needs the wall pressures, extrapolated
-///   from the fluid at the particles' centres, carried on to the body's faces
-///   (`bodies::pressure_forces`): without that they read ρ g B (T − d0/2) (measured with
-///   the surface at the particles' centres: 79.89 N/m read at the centres, 89.70 carried).
-///   Measured 98.00 N/m (−0.1 %).
-/// - Free: the mean draft over t ∈ [0.5, 1] s is Archimedes' 5 cm within 2 % (the issue's
-///   tolerance; a fictitious mass changes no steady state). Measured −1.4 % (0.70 mm
-///   high); over 1–2 s of a 2 s run (example `floating_box`) −1.1 %, with a largest swing
-///   of 1.90 mm (3.8 %: the "within 2 % over 2 s" is not met by the swing; 2.23 mm
-///   before the extrapolated walls carried the body's acceleration), 2.15 mm
+/// Karniadakis 2012's stabilised coupling, `BodyMotion::Free`), released 1 d0 above its
+/// equilibrium: the box and the water under it are 1 cm higher than at rest, so once free
+/// it floats 0.8 d0 lower (the water beside it, 0.2 d0 below its final level, takes the
+/// rest: volume). Held for 0.25 s, then free for 1.25 s, against linear potential theory
+/// of the same box in the same closed tank (`linear_heave`, no particle method in it):
+/// - Held (t ∈ [−0.15, 0) s): its pressure force is ρ g B times its depth under the water
+///   beside it, 4 cm: 78.5 N/m, within 5 % (as the held box above).
+/// - Free: the heave is two modes of the box and the tank's water together, at 7.47 and
+///   9.99 rad/s (periods 0.841 and 0.629 s; the added mass a(ω1) of the theory, about
+///   25 kg/m, with the closed tank's stiffening by its water falling as the box rises).
+///   Fitted with two cosines and a level (`linear_heave::fit_two_modes`): both frequencies
+///   within 10 % of the theory's (the tolerance for the heave period), the level
+///   Archimedes' within 2 % of the draft (1 mm; the tolerance for the draft), and
+///   the fit's residual under 10 % of the release height (it is two modes).
+///   Measured: held −0.13 %; ω −2.25 % and +2.00 %, the level 0.01 mm low, residual
+///   0.18 mm (over 2 s free, example `floating_box`: −0.50 %, +2.00 %). Held at rest instead (the same box not lifted, free
+///   for 2 s: example `floating_box`) it keeps a mean draft within 1.1 % of Archimedes',
+///   its largest swing 1.90 mm (3.8 %: the "within 2 % over 2 s" is not met by the
+///   swing; 2.23 mm before the extrapolated walls carried the body's acceleration), 2.15 mm
 ///   with a fictitious mass of 8 kg/m and 5.1 mm without one.
 #[test]
-fn a_light_box_with_the_quiet_scheme_floats_at_its_archimedes_draft() {
+fn a_released_light_box_heaves_at_linear_theorys_frequencies() {
     let d0 = 0.01;
     let added = 1000.0 * std::f64::consts::PI * 0.2 * 0.2 / 8.0;
     let text = format!(
         "{}\n{}",
-        floating_box(d0, 0.0)
-            .replace("end = 2.0", "end = 1.0")
+        floating_box(d0, d0)
+            .replace("start = -0.5", "start = -0.25")
+            .replace("end = 2.0", "end = 1.25")
             .replace(
                 "release_at = 0.0",
                 &format!("release_at = 0.0\nfictitious_mass = {added}")
             ),
         common::QUIET_SCHEME_SURFACE_AT_TOP
     );
-    let setup = Scenario::from_toml(&text, "floating box, quiet")
+    let setup = Scenario::from_toml(&text, "released box, quiet")
         .unwrap()
         .setup();
     let mut solver = Solver::new(setup.params);
     let mut state = setup.state;
     let (mut held, mut n_held) = (DVec2::ZERO, 0);
-    let (mut dy, mut n_free) = (0.0, 0);
-    while state.time < 1.0 {
+    let mut heave = Vec::new();
+    while state.time < 1.25 {
         solver.step(&mut state).expect("the step runs");
         let b = state.bodies[0];
-        if (-0.25..0.0).contains(&state.time) {
+        if (-0.15..0.0).contains(&state.time) {
             held += b.force;
             n_held += 1;
-        } else if state.time >= 0.5 {
-            dy += b.displacement.y;
-            n_free += 1;
+        } else if state.time > 0.0 {
+            // Above the equilibrium Archimedes gives, 0.8 d0 under the release.
+            heave.push((state.time, b.displacement.y + 0.8 * d0));
         }
     }
     let force = held / n_held as f64;
-    let buoyancy = 1000.0 * 9.81 * 0.2 * 0.05;
-    let dy = dy / n_free as f64;
+    let expected = 1000.0 * 9.81 * 0.2 * 0.04;
+    let theory = BoxInTank {
+        tank_width: 1.0,
+        depth: 0.3 + 0.2 * d0,
+        beam: 0.2,
+        draft: 0.05,
+        mass: 10.0,
+        density: 1000.0,
+        gravity: 9.81,
+        terms: (40, 60),
+    }
+    .free_decay(0.8 * d0, 40.0);
+    let w = &theory.frequencies;
+    let fit = fit_two_modes(&heave, [w[0], w[1]], 0.3);
     eprintln!(
-        "held: {:.2} N/m against ρgBT = {buoyancy:.2} N/m ({:+.2} %); free: mean rise {:.2} mm ({:+.2} % of the draft)",
+        "held: {:.2} N/m against {expected:.2} N/m ({:+.2} %); free: ω {:.3}, {:.3} rad/s against the theory's {:.3}, {:.3} ({:+.2} %, {:+.2} %), amplitudes {:.2}, {:.2} mm against {:.2}, {:.2}; level {:+.2} mm from Archimedes'; residual {:.2} mm",
         force.y,
-        100.0 * (force.y / buoyancy - 1.0),
-        1000.0 * dy,
-        -100.0 * dy / 0.05
+        100.0 * (force.y / expected - 1.0),
+        fit.frequencies[0],
+        fit.frequencies[1],
+        w[0],
+        w[1],
+        100.0 * (fit.frequencies[0] / w[0] - 1.0),
+        100.0 * (fit.frequencies[1] / w[1] - 1.0),
+        1000.0 * fit.amplitudes[0],
+        1000.0 * fit.amplitudes[1],
+        1000.0 * theory.amplitudes[0],
+        1000.0 * theory.amplitudes[1],
+        1000.0 * fit.equilibrium,
+        1000.0 * fit.rms
     );
-    assert!((force.y / buoyancy - 1.0).abs() < 0.05);
-    assert!(force.x.abs() < 0.02 * buoyancy);
-    assert!((dy / 0.05).abs() < 0.02);
+    assert!((force.y / expected - 1.0).abs() < 0.05);
+    assert!(force.x.abs() < 0.02 * expected);
+    assert!((fit.frequencies[0] / w[0] - 1.0).abs() < 0.10);
+    assert!((fit.frequencies[1] / w[1] - 1.0).abs() < 0.10);
+    assert!(fit.equilibrium.abs() < 0.02 * 0.05);
+    assert!(fit.rms < 0.1 * 0.8 * d0);
 }
 
 /// `[[gates]]` are bodies that stand still and leave at their `open_at`, and a body with
