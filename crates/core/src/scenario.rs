@@ -1098,10 +1098,28 @@ impl Scenario {
         Ok(())
     }
 
+    /// Which of the tank's fixed walls a moving body's block corner `x` lies in ("left",
+    /// "right", "bottom") by more than half a particle, if any: a corner can graze the
+    /// wall's outline (a door that lifts as it turns), its particles half a particle
+    /// inside it stay out.
+    fn into_tank_walls(&self, x: DVec2) -> Option<&'static str> {
+        let tol = 0.5 * self.physics.d0;
+        if x.x < -tol {
+            Some("left")
+        } else if x.x > self.tank.width + tol {
+            Some("right")
+        } else if x.y < -tol {
+            Some("bottom")
+        } else {
+            None
+        }
+    }
+
     /// A body's `rotation` table and `pivot`: both or neither; rows finite with increasing
-    /// times, the angle zero at the start, and the turned blocks inside the particles'
-    /// domain at every row of either table and at 16 points between (a corner sweeps an
-    /// arc, which can leave the domain between two rows that keep it inside).
+    /// times, the angle zero at the start, and the turned blocks out of the tank's fixed
+    /// walls and inside the particles' domain at every row of either table and at 16
+    /// points between (a corner sweeps an arc, which can leave the domain between two rows
+    /// that keep it inside).
     fn validate_rotation(
         &self,
         file: &str,
@@ -1174,6 +1192,20 @@ impl Scenario {
                     [b.x[1], b.y[1]],
                 ] {
                     let x = crate::solver::bodies::place(DVec2::from(corner), pivot, d, a);
+                    if let Some(side) = self.into_tank_walls(x) {
+                        return Err(bad(
+                            &f,
+                            format!(
+                                "at t = {t:.4} s (angle {:.1} degrees) blocks[{k}]'s corner ({}, {}) is at ({:.4}, {:.4}) m, in the tank's {side} wall (the tank's inside is x 0 to {} m, y from 0 m): a moving body must not sweep into the fixed walls (by more than half a particle)",
+                                a.to_degrees(),
+                                corner[0],
+                                corner[1],
+                                x.x,
+                                x.y,
+                                self.tank.width
+                            ),
+                        ));
+                    }
                     if x.x < lo.x - tol || x.x > hi.x + tol || x.y < lo.y - tol || x.y > hi.y + tol
                     {
                         return Err(bad(
@@ -1199,8 +1231,8 @@ impl Scenario {
     }
 
     /// `[[bodies]]`: unique names; a prescribed `motion` table (non-empty, finite, times
-    /// increasing, zero displacement at the start, every row keeping the body inside the
-    /// particles' domain) or a `free` body with its mass (and moment of inertia).
+    /// increasing, zero displacement at the start, every row keeping the body out of the
+    /// tank's fixed walls and inside the particles' domain) or a `free` body with its mass (and moment of inertia).
     fn validate_bodies(&self, file: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
         let mut names = std::collections::HashSet::new();
@@ -1254,6 +1286,17 @@ impl Scenario {
                             let (x0, x1) = (b.x[0] + row[1], b.x[1] + row[1]);
                             let (y0, y1) = (b.y[0] + row[2], b.y[1] + row[2]);
                             let tol = 1e-9 * d0;
+                            let swept = [DVec2::new(x0, y0), DVec2::new(x1, y0)];
+                            if let Some(side) = swept.iter().find_map(|&c| self.into_tank_walls(c))
+                            {
+                                return Err(bad(
+                                    &f,
+                                    format!(
+                                        "row {r} (t = {} s) moves blocks[{k}] to x = [{x0}, {x1}], y = [{y0}, {y1}] m, into the tank's {side} wall (the tank's inside is x 0 to {} m, y from 0 m): a moving body must not sweep into the fixed walls (by more than half a particle)",
+                                        row[0], self.tank.width
+                                    ),
+                                ));
+                            }
                             if x0 < lo.x - tol
                                 || x1 > hi.x + tol
                                 || y0 < lo.y - tol

@@ -197,8 +197,8 @@ fn bad_rotations_are_errors_naming_the_field() {
     );
     let msg = error_of(&door("rotation = []", DOOR_PIVOT));
     assert_mentions(&msg, &["bodies[0].rotation", "empty"]);
-    // Hinged at its foot and turned over, the door's top would go 14 cm under the bed
-    // (and leaves the domain on the way, which the check samples between rows).
+    // Hinged at its foot and turned over, the door would sweep into the bed (from the
+    // first sample between the rows: its foot's corner turns under the pivot at once).
     let msg = error_of(&door(
         "rotation = [[0.0, 0.0], [0.1, 180.0]]",
         "pivot = [0.115, 0.0]",
@@ -207,9 +207,32 @@ fn bad_rotations_are_errors_naming_the_field() {
         &msg,
         &[
             "bodies[0].rotation",
-            "outside the domain",
+            "bottom wall",
             "degrees",
             "blocks[0]",
+            "must not sweep into the fixed walls",
+        ],
+    );
+    // Turned a little while its table lifts it out of the top of the domain.
+    let msg = error_of(
+        &door("rotation = [[0.0, 0.0], [0.1, 1.0]]", DOOR_PIVOT).replace(
+            "motion = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.01]]",
+            "motion = [[0.0, 0.0, 0.0], [0.1, 0.0, 1.0]]",
+        ),
+    );
+    assert_mentions(&msg, &["bodies[0].rotation", "outside the domain"]);
+    // The hopper doors turned 95 degrees instead of 45: their tips, 20 cm from hinges
+    // 17 cm above the bed, would go 2.9 cm into it.
+    let doors = builtin("hopper-doors");
+    assert!(Scenario::from_toml(doors, "hopper-doors.toml").is_ok());
+    let msg = error_of(&doors.replace("[0.3, 45.0]", "[0.3, 95.0]"));
+    assert_mentions(
+        &msg,
+        &[
+            "bad-body.toml",
+            "bodies[1].rotation",
+            "bottom wall",
+            "fixed walls",
         ],
     );
     let msg = error_of(&door(DOOR_ROTATION, DOOR_PIVOT).replace(
@@ -263,6 +286,18 @@ fn bad_bodies_are_errors_naming_the_file_the_field_and_the_problem() {
             "bodies[0].motion",
             "row 1",
             "outside the domain",
+        ],
+    );
+    // Pushed sideways into the tank's right wall (x = 0.3 m) by its second row.
+    let msg = error_of(&with_motion("motion = [[0.0, 0.0, 0.0], [0.1, 0.2, 0.0]]"));
+    assert_mentions(
+        &msg,
+        &[
+            "bad-body.toml",
+            "bodies[0].motion",
+            "row 1",
+            "right wall",
+            "fixed walls",
         ],
     );
     let msg = error_of(&with_motion(
