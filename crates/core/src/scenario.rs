@@ -1102,7 +1102,7 @@ impl Scenario {
     /// "right", "bottom") by more than half a particle, if any: a corner can graze the
     /// wall's outline (a door that lifts as it turns), its particles half a particle
     /// inside it stay out.
-    fn into_tank_walls(&self, x: DVec2) -> Option<&'static str> {
+    fn tank_wall_holding(&self, x: DVec2) -> Option<&'static str> {
         let tol = 0.5 * self.physics.d0;
         if x.x < -tol {
             Some("left")
@@ -1192,7 +1192,7 @@ impl Scenario {
                     [b.x[1], b.y[1]],
                 ] {
                     let x = crate::solver::bodies::place(DVec2::from(corner), pivot, d, a);
-                    if let Some(side) = self.into_tank_walls(x) {
+                    if let Some(side) = self.tank_wall_holding(x) {
                         return Err(bad(
                             &f,
                             format!(
@@ -1287,7 +1287,7 @@ impl Scenario {
                             let (y0, y1) = (b.y[0] + row[2], b.y[1] + row[2]);
                             let tol = 1e-9 * d0;
                             let swept = [DVec2::new(x0, y0), DVec2::new(x1, y0)];
-                            if let Some(side) = swept.iter().find_map(|&c| self.into_tank_walls(c))
+                            if let Some(side) = swept.iter().find_map(|&c| self.tank_wall_holding(c))
                             {
                                 return Err(bad(
                                     &f,
