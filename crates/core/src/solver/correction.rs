@@ -10,8 +10,9 @@ use rayon::prelude::*;
 /// Writes every particle's pressure, and the fluid particles' u_{k+1} and r_{k+1}, into
 /// `parts`. `nb` are the neighbours at r*, `star` u* and r*, `ppe` the solved system,
 /// `wall_acceleration` each particle's acceleration in the step where bodies move
-/// ([`super::bodies::wall_accelerations`]; empty: every wall at rest). Returns, with `wall_pressure = "extrapolated"`, the wall particles whose pressure was
-/// extrapolated from fluid around them (ascending; empty otherwise).
+/// ([`super::bodies::wall_accelerations`]; empty: every wall at rest). Returns, with
+/// `wall_pressure = "extrapolated"`, the wall particles whose pressure was extrapolated
+/// from fluid around them (ascending; empty otherwise).
 pub(super) fn correct(
     cx: StepContext,
     parts: &mut Particles,
@@ -179,7 +180,7 @@ fn min_neighbour_pressure(
 }
 
 /// The pressure walls' pressures for the gradient from the fluid around them (Adami, Hu &
-/// Adams 2012, J. Comput. Phys. 231, 7057–7075, eq. 27):
+/// Adams 2012, J. Comput. Phys. 231, 7057–7075):
 /// p_w = Σ_f (p_f + ρ_f (g − a_w)·(r_w − r_f)) w / Σ_f w over the fluid neighbours within
 /// the gradient radius, a_w the wall's acceleration (a moving body's; zero for fixed
 /// walls), not below zero where the fluid's negative pressures are clamped. The solved wall
