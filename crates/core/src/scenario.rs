@@ -1287,7 +1287,8 @@ impl Scenario {
                             let (y0, y1) = (b.y[0] + row[2], b.y[1] + row[2]);
                             let tol = 1e-9 * d0;
                             let swept = [DVec2::new(x0, y0), DVec2::new(x1, y0)];
-                            if let Some(side) = swept.iter().find_map(|&c| self.tank_wall_holding(c))
+                            if let Some(side) =
+                                swept.iter().find_map(|&c| self.tank_wall_holding(c))
                             {
                                 return Err(bad(
                                     &f,
