@@ -47,20 +47,16 @@ fn main() -> anyhow::Result<()> {
             let rho = setup.params.density(Kind::Liquid);
             let (width, beam) = (scenario.tank.width, hi - lo + d0);
             let level = (setup.state.particles.fluid_count() as f64 * d0 * d0 + mass / rho) / width;
-            let draft = mass / (rho * beam);
-            Some((
-                BoxInTank {
-                    tank_width: width,
-                    depth: level,
-                    beam,
-                    draft,
-                    mass,
-                    density: rho,
-                    gravity: -setup.params.gravity.y,
-                    terms: (40, 60),
-                },
-                keel - (level - draft),
-            ))
+            let tank = BoxInTank {
+                tank_width: width,
+                depth: level,
+                beam,
+                mass,
+                density: rho,
+                gravity: -setup.params.gravity.y,
+                terms: (40, 60),
+            };
+            Some((tank, keel - (level - tank.draft())))
         }
         _ => None,
     };
@@ -114,7 +110,7 @@ fn main() -> anyhow::Result<()> {
         println!(
             "linear theory: B = {:.3} m, T = {:.4} m, L = {:.4} m, released {:.2} mm above equilibrium; modes {:?} rad/s, amplitudes {:?} mm; a(ω1) = {:.2} kg/m",
             tank.beam,
-            tank.draft,
+            tank.draft(),
             tank.depth,
             1000.0 * z0,
             w.iter()
@@ -128,7 +124,7 @@ fn main() -> anyhow::Result<()> {
             tank.added_mass(w[0])
         );
         // A box released at its equilibrium has no decay to fit.
-        if z0.abs() > 0.02 * tank.draft && w.len() >= 2 {
+        if z0.abs() > 0.02 * tank.draft() && w.len() >= 2 {
             let z: Vec<(f64, f64)> = heave.iter().map(|&(t, dy)| (t, dy + z0)).collect();
             let fit = fit_two_modes(&z, [w[0], w[1]], 0.3);
             let rms = (z

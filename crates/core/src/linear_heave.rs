@@ -38,10 +38,9 @@ pub struct BoxInTank {
     pub tank_width: f64,
     /// The still water depth h (m).
     pub depth: f64,
-    /// The box's beam B and draft T (m).
+    /// The box's beam B (m).
     pub beam: f64,
-    pub draft: f64,
-    /// The box's mass M (kg/m); at rest it floats at ρ B T.
+    /// The box's mass M (kg/m); at rest it floats at its draft T = M/(ρ B).
     pub mass: f64,
     pub density: f64,
     pub gravity: f64,
@@ -76,6 +75,11 @@ impl FreeDecay {
 }
 
 impl BoxInTank {
+    /// The draft T = M/(ρ B) (m) at which the box floats at rest (Archimedes).
+    pub fn draft(&self) -> f64 {
+        self.mass / (self.density * self.beam)
+    }
+
     fn half_width(&self) -> f64 {
         0.5 * self.tank_width
     }
@@ -85,7 +89,7 @@ impl BoxInTank {
     }
 
     fn gap(&self) -> f64 {
-        self.depth - self.draft
+        self.depth - self.draft()
     }
 
     /// k_0 and k_1.. of the dispersion relation at ν = ω²/g in depth h.

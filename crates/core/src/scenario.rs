@@ -1098,21 +1098,25 @@ impl Scenario {
         Ok(())
     }
 
-    /// Which of the tank's fixed walls a moving body's block corner `x` lies in ("left",
-    /// "right", "bottom") by more than half a particle, if any: a corner can graze the
-    /// wall's outline (a door that lifts as it turns), its particles half a particle
-    /// inside it stay out.
-    fn tank_wall_holding(&self, x: DVec2) -> Option<&'static str> {
+    /// Where a moving body's block corner `x` lies more than half a particle into one of
+    /// the tank's fixed walls, the problem in words; `None` where it does not (a corner can
+    /// graze the wall's outline, a door that lifts as it turns: its particles, half a
+    /// particle inside it, stay out).
+    fn tank_wall_holding(&self, x: DVec2) -> Option<String> {
         let tol = 0.5 * self.physics.d0;
-        if x.x < -tol {
-            Some("left")
+        let side = if x.x < -tol {
+            "left"
         } else if x.x > self.tank.width + tol {
-            Some("right")
+            "right"
         } else if x.y < -tol {
-            Some("bottom")
+            "bottom"
         } else {
-            None
-        }
+            return None;
+        };
+        Some(format!(
+            "in the tank's {side} wall (the tank's inside is x 0 to {} m, y from 0 m): a moving body must not sweep into the fixed walls (by more than half a particle)",
+            self.tank.width
+        ))
     }
 
     /// A body's `rotation` table and `pivot`: both or neither; rows finite with increasing
@@ -1192,17 +1196,16 @@ impl Scenario {
                     [b.x[1], b.y[1]],
                 ] {
                     let x = crate::solver::bodies::place(DVec2::from(corner), pivot, d, a);
-                    if let Some(side) = self.tank_wall_holding(x) {
+                    if let Some(why) = self.tank_wall_holding(x) {
                         return Err(bad(
                             &f,
                             format!(
-                                "at t = {t:.4} s (angle {:.1} degrees) blocks[{k}]'s corner ({}, {}) is at ({:.4}, {:.4}) m, in the tank's {side} wall (the tank's inside is x 0 to {} m, y from 0 m): a moving body must not sweep into the fixed walls (by more than half a particle)",
+                                "at t = {t:.4} s (angle {:.1} degrees) blocks[{k}]'s corner ({}, {}) is at ({:.4}, {:.4}) m, {why}",
                                 a.to_degrees(),
                                 corner[0],
                                 corner[1],
                                 x.x,
-                                x.y,
-                                self.tank.width
+                                x.y
                             ),
                         ));
                     }
@@ -1232,7 +1235,8 @@ impl Scenario {
 
     /// `[[bodies]]`: unique names; a prescribed `motion` table (non-empty, finite, times
     /// increasing, zero displacement at the start, every row keeping the body out of the
-    /// tank's fixed walls and inside the particles' domain) or a `free` body with its mass (and moment of inertia).
+    /// tank's fixed walls and inside the particles' domain) or a `free` body with its mass
+    /// (and moment of inertia).
     fn validate_bodies(&self, file: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
         let mut names = std::collections::HashSet::new();
@@ -1286,15 +1290,15 @@ impl Scenario {
                             let (x0, x1) = (b.x[0] + row[1], b.x[1] + row[1]);
                             let (y0, y1) = (b.y[0] + row[2], b.y[1] + row[2]);
                             let tol = 1e-9 * d0;
-                            let swept = [DVec2::new(x0, y0), DVec2::new(x1, y0)];
-                            if let Some(side) =
-                                swept.iter().find_map(|&c| self.tank_wall_holding(c))
+                            if let Some(why) = [DVec2::new(x0, y0), DVec2::new(x1, y0)]
+                                .into_iter()
+                                .find_map(|c| self.tank_wall_holding(c))
                             {
                                 return Err(bad(
                                     &f,
                                     format!(
-                                        "row {r} (t = {} s) moves blocks[{k}] to x = [{x0}, {x1}], y = [{y0}, {y1}] m, into the tank's {side} wall (the tank's inside is x 0 to {} m, y from 0 m): a moving body must not sweep into the fixed walls (by more than half a particle)",
-                                        row[0], self.tank.width
+                                        "row {r} (t = {} s) moves blocks[{k}] to x = [{x0}, {x1}], y = [{y0}, {y1}] m: its corner is {why}",
+                                        row[0]
                                     ),
                                 ));
                             }

@@ -7,7 +7,7 @@ mod common;
 use common::{builtin, run};
 use glam::DVec2;
 use sediment_mps_core::checkpoint::{Checkpoint, CheckpointPlan};
-use sediment_mps_core::linear_heave::{BoxInTank, fit_two_modes};
+use sediment_mps_core::linear_heave::fit_two_modes;
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
 use sediment_mps_core::solver::{Kind, NO_BODY, Solver};
@@ -676,17 +676,8 @@ fn a_released_light_box_heaves_at_linear_theorys_frequencies() {
     }
     let force = held / n_held as f64;
     let expected = 1000.0 * 9.81 * 0.2 * 0.04;
-    let theory = BoxInTank {
-        tank_width: 1.0,
-        depth: 0.3 + 0.2 * d0,
-        beam: 0.2,
-        draft: 0.05,
-        mass: 10.0,
-        density: 1000.0,
-        gravity: 9.81,
-        terms: (40, 60),
-    }
-    .free_decay(0.8 * d0, 40.0);
+    // The water's final level: 30 cm plus the 1 cm under the box spread over the tank.
+    let theory = common::floating_box_theory(0.3 + 0.2 * d0).free_decay(0.8 * d0, 40.0);
     let w = &theory.frequencies;
     let fit = fit_two_modes(&heave, [w[0], w[1]], 0.3);
     eprintln!(

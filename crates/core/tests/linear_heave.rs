@@ -4,19 +4,12 @@
 use sediment_mps_core::linear_heave::{BoxInTank, fit_two_modes};
 use std::f64::consts::PI;
 
+mod common;
+
 /// The floating box of `tests/bodies.rs`: 20 × 5 cm submerged, 10 kg/m, in a tank 1 m wide
 /// with 30 cm of water.
 fn floating_box() -> BoxInTank {
-    BoxInTank {
-        tank_width: 1.0,
-        depth: 0.3,
-        beam: 0.2,
-        draft: 0.05,
-        mass: 10.0,
-        density: 1000.0,
-        gravity: 9.81,
-        terms: (40, 60),
-    }
+    common::floating_box_theory(0.3)
 }
 
 /// Slow heave in a closed tank: the water beside the box falls by B Z/(W − B) as the box
@@ -42,7 +35,6 @@ fn slow_heave_sees_the_closed_tanks_water_fall() {
 fn a_tiny_float_heaves_at_the_tanks_symmetric_sloshing_frequencies() {
     let b = BoxInTank {
         beam: 0.02,
-        draft: 0.002,
         mass: 1000.0 * 0.02 * 0.002,
         ..floating_box()
     };

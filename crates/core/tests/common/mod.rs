@@ -24,6 +24,20 @@ pub const QUIET_SCHEME_SURFACE_AT_TOP: &str = "[stabilization]\n\
     wall_pressure = \"extrapolated\"\nnegative_pressure_clamp = false\n\
     free_surface_pressure = \"hydrostatic\"\n";
 
+/// Linear theory's box for the floating box of `tests/bodies.rs`: 20 cm wide, 10 kg/m
+/// (5 cm draft), in a tank 1 m wide with water `depth` deep.
+pub fn floating_box_theory(depth: f64) -> sediment_mps_core::linear_heave::BoxInTank {
+    sediment_mps_core::linear_heave::BoxInTank {
+        tank_width: 1.0,
+        depth,
+        beam: 0.2,
+        mass: 10.0,
+        density: 1000.0,
+        gravity: 9.81,
+        terms: (40, 60),
+    }
+}
+
 pub fn builtin(name: &str) -> &'static str {
     sediment_mps_core::scenario::builtin(name).expect("a built-in scenario")
 }
