@@ -103,6 +103,33 @@ enum Command {
     },
     /// List the built-in scenarios.
     Scenarios,
+    /// Time a stretch of steps of a scenario and print each stage's cost in ms per step and
+    /// µs per particle-step (nothing is written unless --json is given).
+    Profile(ProfileArgs),
+}
+
+#[derive(clap::Args)]
+struct ProfileArgs {
+    /// Scenario file (TOML) or built-in name; default: the paper's case.
+    scenario: Option<String>,
+    /// Run to T seconds of simulated time first, untimed (the timed steps start there).
+    #[arg(long, value_name = "T", default_value_t = 0.0)]
+    from: f64,
+    /// Timed steps.
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    steps: usize,
+    /// At K times the resolution, as `run --refine K`.
+    #[arg(long, value_name = "K")]
+    refine: Option<u32>,
+    /// Under this named scheme, as `run --scheme NAME`.
+    #[arg(long, value_name = "NAME")]
+    scheme: Option<String>,
+    /// Solver threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Also write the report as JSON into FILE.
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -399,6 +426,7 @@ fn real_main() -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Command::Profile(args) => profile(args),
         Command::Scenarios => {
             for (name, text) in BUILTIN {
                 let sc = Scenario::from_toml(text, name)?;
@@ -407,6 +435,44 @@ fn real_main() -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+fn profile(args: ProfileArgs) -> anyhow::Result<()> {
+    use sediment_mps_core::profile::{ProfileOptions, profile};
+    let spec = args.scenario.as_deref().unwrap_or(DEFAULT);
+    let (mut text, mut file) = Scenario::load_text(spec)?;
+    if let Some(name) = &args.scheme {
+        text = sediment_mps::scenario::scheme::with_scheme_text(&text, &file, name)?;
+        file = format!("{file} with --scheme {name}");
+    }
+    let mut sc = Scenario::from_toml(&text, &file)?;
+    if let Some(k) = args.refine {
+        sc = sc.refined(k, &file)?;
+    }
+    anyhow::ensure!(args.steps >= 1, "--steps must be 1 or more");
+    anyhow::ensure!(
+        args.from.is_finite() && args.from >= 0.0,
+        "--from must be a time of 0 s or more"
+    );
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = args.threads {
+        anyhow::ensure!(n >= 1, "--threads must be 1 or more");
+        pool = pool.num_threads(n);
+    }
+    let opts = ProfileOptions {
+        from: args.from,
+        steps: args.steps,
+    };
+    let report = pool
+        .build()?
+        .install(|| profile(&sc, &opts))
+        .map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+    print!("{}", report.table());
+    if let Some(path) = &args.json {
+        std::fs::write(path, serde_json::to_string_pretty(&report)? + "\n")
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 fn validate(args: ValidateArgs) -> anyhow::Result<()> {

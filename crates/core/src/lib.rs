@@ -6,7 +6,7 @@
 //! - [`geometry`]: neighbour search (cell list, and the O(N²) reference beside it).
 //! - [`linalg`]: the PCG with its preconditioners for the pressure Poisson equation.
 //! - [`solver`]: the state and one time step, stage by stage; [`pipeline`]: the stages'
-//!   names and timers.
+//!   names and timers; [`profile`]: µs per particle-step by stage for any scenario.
 //! - [`scenario`]: TOML scenarios; [`simulation`]: the solver thread; [`stream`]: how
 //!   consumers receive its run header and frames; [`checkpoint`]: saved states.
 //! - [`analysis`]: what the paper reads off a run (vorticity, eddies, concentrations).
@@ -21,6 +21,7 @@ pub mod linear_heave;
 pub mod mixture;
 pub mod operators;
 pub mod pipeline;
+pub mod profile;
 pub mod scenario;
 pub mod schema;
 pub mod simulation;

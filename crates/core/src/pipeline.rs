@@ -12,17 +12,21 @@ pub enum Stage {
     ExplicitStep,
     /// Number density n*, free-surface test, pressure-wall selection, matrix and source.
     PpeAssembly,
-    /// Preconditioned conjugate gradient.
+    /// Building the conjugate gradient's preconditioner: the factor or the multigrid
+    /// hierarchy, anew for every step's matrix.
+    PpePreconditioner,
+    /// The preconditioned conjugate gradient's iterations.
     PpeSolve,
     /// Pressure gradient and the velocity and position corrections.
     Correction,
 }
 
 impl Stage {
-    pub const ALL: [Stage; 5] = [
+    pub const ALL: [Stage; 6] = [
         Stage::Neighbours,
         Stage::ExplicitStep,
         Stage::PpeAssembly,
+        Stage::PpePreconditioner,
         Stage::PpeSolve,
         Stage::Correction,
     ];
@@ -32,6 +36,7 @@ impl Stage {
             Stage::Neighbours => "neighbours",
             Stage::ExplicitStep => "explicit_step",
             Stage::PpeAssembly => "ppe_assembly",
+            Stage::PpePreconditioner => "ppe_preconditioner",
             Stage::PpeSolve => "ppe_solve",
             Stage::Correction => "correction",
         }
@@ -41,7 +46,7 @@ impl Stage {
 /// Accumulated time per stage.
 #[derive(Clone, Debug, Default)]
 pub struct StageTimers {
-    totals: [Duration; 5],
+    totals: [Duration; 6],
     steps: u64,
 }
 
@@ -53,6 +58,11 @@ impl StageTimers {
         let r = f();
         self.totals[stage as usize] += start.elapsed();
         r
+    }
+
+    /// Adds `elapsed` to `stage` (for a stage timed inside another call).
+    pub fn add(&mut self, stage: Stage, elapsed: Duration) {
+        self.totals[stage as usize] += elapsed;
     }
 
     pub fn count_step(&mut self) {

@@ -12,6 +12,7 @@ pub mod amg;
 
 use nalgebra_sparse::CsrMatrix;
 use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -514,10 +515,22 @@ pub fn solve_pcg(
     x: &mut [f64],
     settings: &PcgSettings,
 ) -> Result<PcgReport, PcgError> {
+    solve_pcg_phases(a, b, x, settings).map(|(report, _)| report)
+}
+
+/// [`solve_pcg`], with the time spent building the preconditioner (the factor or the
+/// multigrid hierarchy) returned beside the report, so that the two phases are timed apart.
+pub fn solve_pcg_phases(
+    a: &CsrMatrix<f64>,
+    b: &[f64],
+    x: &mut [f64],
+    settings: &PcgSettings,
+) -> Result<(PcgReport, Duration), PcgError> {
     let Some(b_norm) = rhs_norm(a, b, x) else {
-        return Ok(PcgReport::default());
+        return Ok((PcgReport::default(), Duration::ZERO));
     };
     let n = b.len();
+    let setup = Instant::now();
     let mut precond = match settings.preconditioner.for_system(a) {
         Preconditioner::IncompleteCholesky => {
             Precond::Ic(IncompleteCholesky::factor(a, Fill::DROP))
@@ -536,7 +549,9 @@ pub fn solve_pcg(
             },
         )),
     };
-    iterate(a, b, x, settings, b_norm, |r, z| precond.apply(r, z))
+    let setup = setup.elapsed();
+    let report = iterate(a, b, x, settings, b_norm, |r, z| precond.apply(r, z))?;
+    Ok((report, setup))
 }
 
 /// [`solve_pcg`] with a multigrid hierarchy built beforehand, perhaps for another matrix

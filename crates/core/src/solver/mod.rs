@@ -27,6 +27,7 @@ pub use bodies::{BodyMotion, BodySpec, BodyState, FreeMotion, NO_BODY};
 use glam::DVec2;
 use nalgebra_sparse::CsrMatrix;
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
 
 /// What a particle is. Fluid particles (liquid or solid phase) come first in the arrays,
 /// wall particles after them, so fluid indices never change when a gate opens.
@@ -591,7 +592,7 @@ impl Solver {
     }
 
     // Over 100 lines: one time step, stage by stage as SPEC.md §3 lists them, each behind its timer; the stages' bodies are in their own files.
-    /// Advances `state` by one step: the five stages of [`Stage`] in order, each timed.
+    /// Advances `state` by one step: the six stages of [`Stage`] in order, each timed.
     pub fn step(&mut self, state: &mut State) -> Result<StepStats, SolverError> {
         self.open_gates(state);
         let n_fluid = state.particles.fluid_count();
@@ -649,14 +650,16 @@ impl Solver {
         let matrix = timers.time(Stage::PpeAssembly, || {
             ppe_assembly::assemble(cx, &mut state.particles, nb, &star.pos, &star.vel, ppe)
         });
-        let report = timers
-            .time(Stage::PpeSolve, || ppe_solve::solve(p, &matrix, ppe))
-            .map_err(|source| SolverError::Ppe {
+        let solve_start = Instant::now();
+        let (report, setup) =
+            ppe_solve::solve(p, &matrix, ppe).map_err(|source| SolverError::Ppe {
                 step,
                 time,
                 unknowns: matrix.nrows(),
                 source,
             })?;
+        timers.add(Stage::PpePreconditioner, setup);
+        timers.add(Stage::PpeSolve, solve_start.elapsed().saturating_sub(setup));
         // The pressure gradient corrects u* and r* (8), (12); extrapolated wall pressures
         // carry the moving walls' accelerations.
         let wall_acceleration = match &predicted {
