@@ -127,6 +127,10 @@ struct ProfileArgs {
     /// Solver threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Reorder the particle arrays into cell order every N steps instead of the solver's
+    /// 20 (0 = never), to measure what the ordering saves.
+    #[arg(long, value_name = "N")]
+    reorder_every: Option<u32>,
     /// Also write the report as JSON into FILE.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -462,6 +466,7 @@ fn profile(args: ProfileArgs) -> anyhow::Result<()> {
     let opts = ProfileOptions {
         from: args.from,
         steps: args.steps,
+        reorder_every: args.reorder_every,
     };
     let report = pool
         .build()?

@@ -36,6 +36,8 @@ fn main() -> anyhow::Result<()> {
     let setup = base.refined(refine, "gotoh-fredsoe-2000")?.setup();
     let mut params = setup.params;
     params.ppe_preconditioner = Preconditioner::AlgebraicMultigrid;
+    // The last step's PPE rows map onto this step's by particle index: keep the order.
+    params.reorder_every = 0;
     let mut solver = Solver::new(params);
     let mut state = setup.state;
     while state.time < from {

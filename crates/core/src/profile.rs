@@ -16,6 +16,9 @@ pub struct ProfileOptions {
     pub from: f64,
     /// Timed steps.
     pub steps: usize,
+    /// Steps between the reorderings of the particle arrays into cell order, in place of
+    /// the solver's (0 = never: the arrays keep the order they were built in).
+    pub reorder_every: Option<u32>,
 }
 
 /// One stage's share of the timed steps.
@@ -54,7 +57,11 @@ pub struct ProfileReport {
 /// Runs on the calling thread's rayon pool.
 pub fn profile(scenario: &Scenario, opts: &ProfileOptions) -> Result<ProfileReport, SolverError> {
     let setup = scenario.setup();
-    let mut solver = Solver::new(setup.params);
+    let mut params = setup.params;
+    if let Some(k) = opts.reorder_every {
+        params.reorder_every = k;
+    }
+    let mut solver = Solver::new(params);
     let mut state = setup.state;
     while state.time < opts.from - 1e-12 {
         solver.step(&mut state)?;

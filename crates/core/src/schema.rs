@@ -198,9 +198,17 @@ impl Frame {
         self.body.get(i).copied().unwrap_or(crate::solver::NO_BODY)
     }
 
-    /// The solver's particles copied field by field, with their body indices (the probes
-    /// and the bodies' states are left empty).
+    /// The solver's particles copied field by field in id order, with their body indices
+    /// (the probes and the bodies' states are left empty).
     pub fn from_particles(time: f64, step: u64, p: &Particles) -> Frame {
+        // The frame lists the particles in id order, whatever order the solver keeps them in.
+        let sorted;
+        let p = if p.is_in_id_order() {
+            p
+        } else {
+            sorted = p.in_id_order();
+            &sorted
+        };
         let mut f = Frame::empty(time, step);
         for field in Field::ALL {
             match (f.values_mut(field), p.values(field)) {

@@ -78,7 +78,10 @@ fn a_prescribed_body_follows_its_table_exactly() {
         let t1 = state.time;
         let d = table_at(&rows, t1);
         let v = (d - table_at(&rows, t0)) / stats.dt;
-        for &(i, r) in &rest {
+        // The solver reorders its arrays: the particles are followed by their ids.
+        let at = state.particles.index_of_id();
+        for &(id, r) in &rest {
+            let i = at[id] as usize;
             let p = &state.particles;
             assert_eq!(p.kind[i], Kind::Wall);
             worst = worst.max((p.pos[i] - (r + d)).length());
@@ -152,7 +155,9 @@ fn a_prescribed_door_follows_its_rotation_table_exactly() {
         let v = (d - table_at(&motion, t0)) / stats.dt;
         let omega = (a - angle_at(t0)) / stats.dt;
         let (c, s) = (a.cos(), a.sin());
-        for &(i, r) in &rest {
+        let at = state.particles.index_of_id();
+        for &(id, r) in &rest {
+            let i = at[id] as usize;
             let q = r - pivot;
             let x = pivot + d + DVec2::new(c * q.x - s * q.y, s * q.x + c * q.y);
             let p = &state.particles;

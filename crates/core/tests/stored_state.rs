@@ -8,6 +8,8 @@
 //! concentration and free-surface flag, with the step count and the time; one hash per
 //! field says which one moved, and the first particle's values are written out in full.
 //!
+//! The particles are hashed in id order (the solver keeps its arrays in cell order).
+//!
 //! `UPDATE_REFERENCE=1 cargo test --release -p sediment-mps-core --test stored_state`
 //! rewrites the reference; do that only for a change that is meant to change the results,
 //! and say so in its commit. (The bits are those of this platform's floating point and
@@ -100,11 +102,15 @@ fn run(case: &Case) -> State {
             .step(&mut state)
             .unwrap_or_else(|e| panic!("{}: {e}", case.label));
     }
+    // The solver keeps its arrays in cell order; the state is hashed in id order, the
+    // order the frames show (ids are the start's indices).
+    state.particles = state.particles.in_id_order();
+    let was = |i: usize| state.particles.id[i] as usize;
     // The cases must exercise what they are for: fluid that moves, and in the paper's
     // case solid particles that fall.
     let moved = (0..state.particles.len())
         .filter(|&i| state.particles.kind[i] == Kind::Liquid)
-        .any(|i| state.particles.pos[i] != start.particles.pos[i]);
+        .any(|i| state.particles.pos[i] != start.particles.pos[was(i)]);
     assert!(moved, "{}: the liquid did not move", case.label);
     if case.scenario == "gotoh-fredsoe-2000" {
         let solid = state.particles.count(Kind::Solid);
@@ -112,7 +118,7 @@ fn run(case: &Case) -> State {
         // Fallen by more than a tenth of d0 (1 mm).
         let fell = (0..state.particles.len())
             .filter(|&i| state.particles.kind[i] == Kind::Solid)
-            .filter(|&i| start.particles.pos[i].y - state.particles.pos[i].y > 1e-3)
+            .filter(|&i| start.particles.pos[was(i)].y - state.particles.pos[i].y > 1e-3)
             .count();
         assert!(
             fell * 2 > solid,

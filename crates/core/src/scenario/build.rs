@@ -72,6 +72,7 @@ impl Scenario {
             ppe_preconditioner: self.ppe.preconditioner,
             domain: [lo, hi],
             bodies: self.body_specs(),
+            reorder_every: crate::solver::REORDER_EVERY,
         }
     }
 

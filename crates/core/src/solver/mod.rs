@@ -17,6 +17,7 @@ mod explicit_step;
 mod neighbours;
 mod ppe_assembly;
 mod ppe_solve;
+mod reorder;
 
 use crate::geometry::{CellList, NeighborList};
 use crate::kernel::KernelSet;
@@ -92,6 +93,12 @@ pub struct Particles {
     /// over them ([`bodies::exposed_faces`]).
     #[serde(default)]
     pub face: Vec<DVec2>,
+    /// Each particle's number: its place in the arrays when the scenario was built. The
+    /// solver puts the arrays into cell order from time to time ([`reorder`]); a particle
+    /// keeps its id, and the frames list the particles in id order. (Empty in a checkpoint
+    /// from before the reordering: the particles were then in id order.)
+    #[serde(default)]
+    pub id: Vec<u32>,
 }
 
 pub const NO_GATE: u32 = u32::MAX;
@@ -117,6 +124,7 @@ impl Particles {
         self.body.push(NO_BODY);
         self.rest.push(pos);
         self.face.push(DVec2::ZERO);
+        self.id.push(self.id.len() as u32);
     }
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
@@ -126,21 +134,76 @@ impl Particles {
     }
     /// Keeps the particles for which `keep(i)` holds, in order.
     fn retain(&mut self, keep: impl Fn(usize) -> bool) {
-        let idx: Vec<usize> = (0..self.len()).filter(|&i| keep(i)).collect();
-        fn pick<T: Copy>(v: &mut Vec<T>, idx: &[usize]) {
-            *v = idx.iter().map(|&i| v[i]).collect();
+        let idx: Vec<u32> = (0..self.len())
+            .filter(|&i| keep(i))
+            .map(|i| i as u32)
+            .collect();
+        self.pick(&idx);
+    }
+
+    /// Rearranges the particles so that the new `i`-th is the old `order[i]`-th (every
+    /// field, ids included).
+    pub fn permute(&mut self, order: &[u32]) {
+        debug_assert_eq!(order.len(), self.len());
+        self.pick(order);
+    }
+
+    /// The particles `idx` (old indices), in that order.
+    fn pick(&mut self, idx: &[u32]) {
+        self.number_if_unnumbered();
+        fn pick<T: Copy>(v: &mut Vec<T>, idx: &[u32]) {
+            *v = idx.iter().map(|&i| v[i as usize]).collect();
         }
-        pick(&mut self.pos, &idx);
-        pick(&mut self.vel, &idx);
-        pick(&mut self.pressure, &idx);
-        pick(&mut self.kind, &idx);
-        pick(&mut self.gate, &idx);
-        pick(&mut self.number_density, &idx);
-        pick(&mut self.concentration, &idx);
-        pick(&mut self.free_surface, &idx);
-        pick(&mut self.body, &idx);
-        pick(&mut self.rest, &idx);
-        pick(&mut self.face, &idx);
+        pick(&mut self.pos, idx);
+        pick(&mut self.vel, idx);
+        pick(&mut self.pressure, idx);
+        pick(&mut self.kind, idx);
+        pick(&mut self.gate, idx);
+        pick(&mut self.number_density, idx);
+        pick(&mut self.concentration, idx);
+        pick(&mut self.free_surface, idx);
+        pick(&mut self.body, idx);
+        pick(&mut self.rest, idx);
+        pick(&mut self.face, idx);
+        pick(&mut self.id, idx);
+    }
+
+    /// Numbers the particles in their present order if they have no ids (a checkpoint
+    /// from before ids: its particles were in id order).
+    pub fn number_if_unnumbered(&mut self) {
+        if self.id.len() != self.len() {
+            self.id = (0..self.len() as u32).collect();
+        }
+    }
+
+    /// Whether the particles are in ascending id order (or have no ids).
+    pub fn is_in_id_order(&self) -> bool {
+        self.id.len() != self.len() || self.id.windows(2).all(|w| w[0] < w[1])
+    }
+
+    /// Where each id is in the arrays: `index_of_id()[id]` (`u32::MAX` for an id no longer
+    /// there: a gate or body that left).
+    pub fn index_of_id(&self) -> Vec<u32> {
+        if self.id.len() != self.len() {
+            return (0..self.len() as u32).collect();
+        }
+        let top = self.id.iter().map(|&d| d as usize + 1).max().unwrap_or(0);
+        let mut at = vec![u32::MAX; top];
+        for (i, &d) in self.id.iter().enumerate() {
+            at[d as usize] = i as u32;
+        }
+        at
+    }
+
+    /// The particles in ascending id order: what the frames show.
+    pub fn in_id_order(&self) -> Particles {
+        let mut out = self.clone();
+        if !self.is_in_id_order() {
+            let mut order: Vec<u32> = (0..self.len() as u32).collect();
+            order.sort_unstable_by_key(|&i| self.id[i as usize]);
+            out.permute(&order);
+        }
+        out
     }
 }
 
@@ -331,6 +394,18 @@ pub struct Params {
     /// The moving bodies of wall particles (`[[bodies]]`), in the scenario's order.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,
+    /// Steps between two reorderings of the particle arrays into cell order ([`reorder`];
+    /// 0 = never). Not a scenario field: it changes where the particles sit in memory,
+    /// not the model.
+    #[serde(default = "default_reorder_every")]
+    pub reorder_every: u32,
+}
+
+/// [`Params::reorder_every`] of every scenario.
+pub const REORDER_EVERY: u32 = 20;
+
+fn default_reorder_every() -> u32 {
+    REORDER_EVERY
 }
 
 impl Params {
@@ -596,6 +671,12 @@ impl Solver {
     pub fn step(&mut self, state: &mut State) -> Result<StepStats, SolverError> {
         self.open_gates(state);
         let n_fluid = state.particles.fluid_count();
+        if reorder::due(&self.params, state.step) {
+            let cell = neighbours::radii(&self.kernels).0;
+            self.timers.time(Stage::Neighbours, || {
+                reorder::reorder(&mut state.particles, n_fluid, cell)
+            });
+        }
         let (step, time) = (state.step, state.time);
         let (v_max, dt) = self.speed_and_time_step(state, n_fluid)?;
         let (re_max, re_pressure) = neighbours::radii(&self.kernels);
