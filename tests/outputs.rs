@@ -707,8 +707,12 @@ fn the_bottom_surge_is_written_per_frame_and_summarised() {
     assert!((e["centroid_m"].as_f64().unwrap() - num(bed_last[3])).abs() < 1e-6);
     // The deposited solids' thickness sums to their area over the bed: d0 per particle.
     let deposited: f64 = bed_last[5..].iter().map(|v| num(v)).sum::<f64>() / 0.01;
+    // (The suspended fraction is written at six decimals: 480 × 0.5e-6 of slack.)
     let expect = 480.0 * (1.0 - num(last[2]));
-    assert!((deposited - expect).abs() < 1e-6, "{deposited} vs {expect}");
+    assert!(
+        (deposited - expect).abs() <= 480.0 * 0.5e-6 + 1e-9,
+        "{deposited} vs {expect}"
+    );
     // The bed impact: the paper's "about 0.3 s".
     assert!((0.2..0.45).contains(&e["bed_impact_s"].as_f64().unwrap()));
     assert!(
