@@ -131,6 +131,10 @@ struct ProfileArgs {
     /// 20 (0 = never), to measure what the ordering saves.
     #[arg(long, value_name = "N")]
     reorder_every: Option<u32>,
+    /// Shuffle the particle arrays before the timed steps (the worst order, which a long
+    /// run's mixing tends towards), to measure what the ordering by cell is worth.
+    #[arg(long)]
+    shuffle: bool,
     /// Also write the report as JSON into FILE.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -467,6 +471,7 @@ fn profile(args: ProfileArgs) -> anyhow::Result<()> {
         from: args.from,
         steps: args.steps,
         reorder_every: args.reorder_every,
+        shuffle: args.shuffle,
     };
     let report = pool
         .build()?

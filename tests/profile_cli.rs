@@ -62,6 +62,31 @@ fn profile_prints_every_stage_and_writes_json_that_adds_up() {
     assert!((ms * 1e3 / particles - whole).abs() <= 1e-9 * whole);
 }
 
+/// The measuring options: arrays shuffled, and the reordering off or every step.
+#[test]
+fn profile_times_a_shuffled_order_with_and_without_reordering() {
+    for every in ["0", "1"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+            .args([
+                "profile",
+                "hydrostatic",
+                "--steps",
+                "2",
+                "--shuffle",
+                "--reorder-every",
+                every,
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains("µs per particle-step"));
+    }
+}
+
 #[test]
 fn profile_refuses_bad_options_with_a_message() {
     for (args, says) in [

@@ -19,6 +19,10 @@ pub struct ProfileOptions {
     /// Steps between the reorderings of the particle arrays into cell order, in place of
     /// the solver's (0 = never: the arrays keep the order they were built in).
     pub reorder_every: Option<u32>,
+    /// Shuffle the particle arrays (fluid and walls apart, by a fixed pseudo-random
+    /// permutation) before the timed steps: the worst order, which a long run's mixing
+    /// tends towards, to measure what the ordering by cell is worth.
+    pub shuffle: bool,
 }
 
 /// One stage's share of the timed steps.
@@ -67,6 +71,11 @@ pub fn profile(scenario: &Scenario, opts: &ProfileOptions) -> Result<ProfileRepo
         solver.step(&mut state)?;
     }
     let from_time = state.time;
+    if opts.shuffle {
+        let n_fluid = state.particles.fluid_count();
+        let order = shuffled(n_fluid, state.particles.len());
+        state.particles.permute(&order);
+    }
     solver.timers = StageTimers::default();
     let (mut particle_steps, mut unknowns, mut iterations) = (0.0, 0.0, 0.0);
     let wall = Instant::now();
@@ -112,6 +121,26 @@ pub fn profile(scenario: &Scenario, opts: &ProfileOptions) -> Result<ProfileRepo
         wall_seconds,
         stages,
     })
+}
+
+/// A fixed pseudo-random order of `0..n` that keeps `0..n_fluid` first (Fisher–Yates
+/// over each part, with a fixed LCG).
+fn shuffled(n_fluid: usize, n: usize) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = |bound: usize| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 33) as usize) % bound
+    };
+    for (lo, hi) in [(0, n_fluid), (n_fluid, n)] {
+        for i in (lo + 1..hi).rev() {
+            let j = lo + next(i - lo + 1);
+            order.swap(i, j);
+        }
+    }
+    order
 }
 
 impl ProfileReport {
