@@ -285,6 +285,28 @@ fn power_estimate(a: &Csr, diag: &[f64]) -> f64 {
     estimate
 }
 
+/// The top of a level's smoother interval (and P's ω = 4 / 3 hi).
+#[derive(Clone, Copy, Debug)]
+enum SmootherBound {
+    /// POWER_SAFETY × the power-iteration estimate (times the factor), no higher than
+    /// Gershgorin's bound: the default.
+    Estimate(f64),
+    /// Gershgorin's bound, which always holds λ_max.
+    Gershgorin,
+}
+
+impl SmootherBound {
+    fn of(self, a: &Csr, diag: &[f64]) -> f64 {
+        let bound = spectral_bound(a, diag);
+        match self {
+            SmootherBound::Estimate(scale) => {
+                bound.min(scale * POWER_SAFETY * power_estimate(a, diag))
+            }
+            SmootherBound::Gershgorin => bound,
+        }
+    }
+}
+
 const NOT_AGGREGATED: u32 = u32::MAX;
 
 /// a_ij (j ≠ i) is a strong connection: |a_ij| ≥ θ √(a_ii a_jj).
@@ -512,7 +534,7 @@ enum Coarsest {
 }
 
 impl Coarsest {
-    fn of(a: Csr) -> Result<Self, PcgError> {
+    fn of(a: Csr, bound: SmootherBound) -> Result<Self, PcgError> {
         if a.n_rows() <= DENSE_MAX {
             return Ok(Coarsest::Dense(DenseCholesky::factor(&a)?));
         }
@@ -523,7 +545,7 @@ impl Coarsest {
                 pivot: diag[row],
             });
         }
-        let hi = spectral_bound(&a, &diag).min(POWER_SAFETY * power_estimate(&a, &diag));
+        let hi = bound.of(&a, &diag);
         Ok(Coarsest::Smoothed(Box::new(Level {
             inv_diag: diag.iter().map(|d| 1.0 / d).collect(),
             hi,
@@ -575,6 +597,26 @@ impl Amg {
     /// values, as the PPE's are). Fails only where the coarsest level's dense factor
     /// (or diagonal) finds the matrix not positive definite.
     pub fn new(a: &CsrMatrix<f64>) -> Result<Self, PcgError> {
+        Self::build(a, SmootherBound::Estimate(1.0))
+    }
+
+    /// The hierarchy with every smoother's interval topped by Gershgorin's bound on
+    /// λ_max(D⁻¹A) instead of the power-iteration estimate: the bound always holds λ_max,
+    /// so every smoother contracts on the whole spectrum and the V-cycle is symmetric
+    /// positive definite, at some iterations' cost (the bound sits 1.3–1.4× above
+    /// λ_max on the PPE). What the PCG falls back on where the estimate fell short.
+    pub fn with_gershgorin_bounds(a: &CsrMatrix<f64>) -> Result<Self, PcgError> {
+        Self::build(a, SmootherBound::Gershgorin)
+    }
+
+    /// The hierarchy with the estimate scaled by `scale` (below 1: a smoother interval
+    /// short of λ_max, to test the fallback).
+    #[cfg(test)]
+    pub(crate) fn with_estimate_scaled(a: &CsrMatrix<f64>, scale: f64) -> Result<Self, PcgError> {
+        Self::build(a, SmootherBound::Estimate(scale))
+    }
+
+    fn build(a: &CsrMatrix<f64>, bound: SmootherBound) -> Result<Self, PcgError> {
         let mut a = Csr::from_nalgebra(a);
         let mut levels = Vec::new();
         while a.n_rows() > COARSEST && levels.len() + 1 < MAX_LEVELS {
@@ -586,7 +628,7 @@ impl Amg {
             if n_agg == 0 || n_agg as f64 > STALL * a.n_rows() as f64 {
                 break;
             }
-            let rho = spectral_bound(&a, &diag).min(POWER_SAFETY * power_estimate(&a, &diag));
+            let rho = bound.of(&a, &diag);
             let p = smoothed_prolongator(&a, &diag, &agg, n_agg, rho);
             let r = p.transpose();
             let coarse = r.multiply(&a.multiply(&p)).symmetrised();
@@ -600,7 +642,7 @@ impl Amg {
         }
         let coarsest_nnz = a.nnz();
         let coarsest_unknowns = a.n_rows();
-        let coarsest = Coarsest::of(a)?;
+        let coarsest = Coarsest::of(a, bound)?;
         let mut work: Vec<Work> = levels.iter().map(|l| Work::sized(l.a.n_rows())).collect();
         work.push(Work::sized(coarsest_unknowns));
         Ok(Self {
@@ -632,7 +674,7 @@ impl Amg {
     pub fn carried_over(&mut self, a: &CsrMatrix<f64>, old_row: &[u32], galerkin: bool) {
         let Some(fine) = self.levels.first_mut() else {
             // One level: nothing to carry over; it is rebuilt (kept where that fails).
-            if let Ok(c) = Coarsest::of(Csr::from_nalgebra(a)) {
+            if let Ok(c) = Coarsest::of(Csr::from_nalgebra(a), SmootherBound::Estimate(1.0)) {
                 self.coarsest = c;
                 self.coarsest_nnz = a.nnz();
                 self.work[0] = Work::sized(a.nrows());
@@ -667,7 +709,7 @@ impl Amg {
                     next.a = coarse;
                 }
                 None => {
-                    if let Ok(c) = Coarsest::of(coarse) {
+                    if let Ok(c) = Coarsest::of(coarse, SmootherBound::Estimate(1.0)) {
                         self.coarsest = c;
                     }
                 }

@@ -549,9 +549,50 @@ pub fn solve_pcg_phases(
             },
         )),
     };
-    let setup = setup.elapsed();
-    let report = iterate(a, b, x, settings, b_norm, |r, z| precond.apply(r, z))?;
+    let mut setup = setup.elapsed();
+    let Precond::Multigrid(first) = precond else {
+        let report = iterate(a, b, x, settings, b_norm, |r, z| precond.apply(r, z))?;
+        return Ok((report, setup));
+    };
+    let (report, rebuilt) = multigrid_with_fallback(a, b, x, settings, b_norm, *first)?;
+    setup += rebuilt;
     Ok((report, setup))
+}
+
+/// PCG with the multigrid hierarchy `first`; where its V-cycle turns out indefinite
+/// (rᵀ M⁻¹ r ≤ 0: a smoother interval from a power-iteration estimate that fell short of
+/// λ_max, seen once at d0 = 5 mm on the paper's case after 4 233 steps), the hierarchy is
+/// rebuilt with Gershgorin's bounds, which make it positive definite, and the solve starts
+/// again from the given x. Returns the report (the iterations of both tries) and the time
+/// the rebuild took. The same system always takes the same path, so the bits stay a
+/// function of the state.
+fn multigrid_with_fallback(
+    a: &CsrMatrix<f64>,
+    b: &[f64],
+    x: &mut [f64],
+    settings: &PcgSettings,
+    b_norm: f64,
+    mut first: amg::Amg,
+) -> Result<(PcgReport, Duration), PcgError> {
+    let start = x.to_vec();
+    let mut cycles = 0;
+    let tried = iterate(a, b, x, settings, b_norm, |r, z| {
+        cycles += 1;
+        first.apply(r, z)
+    });
+    match tried {
+        Err(PcgError::PreconditionerBreakdown(_)) => {
+            x.copy_from_slice(&start);
+            let rebuild = Instant::now();
+            let mut safe = amg::Amg::with_gershgorin_bounds(a)?;
+            let rebuilt = rebuild.elapsed();
+            let mut report = iterate(a, b, x, settings, b_norm, |r, z| safe.apply(r, z))?;
+            // The failed try's iterations: one per V-cycle after the first.
+            report.iterations += cycles - 1;
+            Ok((report, rebuilt))
+        }
+        other => other.map(|report| (report, Duration::ZERO)),
+    }
 }
 
 /// [`solve_pcg`] with a multigrid hierarchy built beforehand, perhaps for another matrix
@@ -827,5 +868,84 @@ mod tests {
             ic > 1e-3,
             "IC(0): row sums off by only {ic:e}: nothing dropped"
         );
+    }
+
+    /// The 5-point Laplacian of an `nx` × `ny` grid with Dirichlet walls (SPD).
+    fn laplacian(nx: usize, ny: usize) -> CsrMatrix<f64> {
+        let n = nx * ny;
+        let mut coo = nalgebra_sparse::CooMatrix::new(n, n);
+        for y in 0..ny {
+            for x in 0..nx {
+                let i = y * nx + x;
+                coo.push(i, i, 4.0);
+                if x > 0 {
+                    coo.push(i, i - 1, -1.0);
+                }
+                if x + 1 < nx {
+                    coo.push(i, i + 1, -1.0);
+                }
+                if y > 0 {
+                    coo.push(i, i - nx, -1.0);
+                }
+                if y + 1 < ny {
+                    coo.push(i, i + nx, -1.0);
+                }
+            }
+        }
+        CsrMatrix::from(&coo)
+    }
+
+    /// A hierarchy whose smoother intervals fall far short of λ_max (a third of the
+    /// estimate) is indefinite, and PCG stops on it; the fallback then rebuilds it with
+    /// Gershgorin's bounds and solves to the tolerance from the same start, counting both
+    /// tries' iterations. The default hierarchy needs no fallback.
+    #[test]
+    fn an_indefinite_multigrid_cycle_falls_back_to_gershgorin_bounds() {
+        let a = laplacian(60, 60);
+        let n = a.nrows();
+        let b: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 101) as f64 / 101.0 - 0.4)
+            .collect();
+        let settings = PcgSettings {
+            tolerance: 1e-8,
+            max_iterations: 500,
+            preconditioner: Preconditioner::AlgebraicMultigrid,
+        };
+        let b_norm = dot(&b, &b).sqrt();
+        let mut bad = amg::Amg::with_estimate_scaled(&a, 0.3).unwrap();
+        let mut x = vec![0.0; n];
+        let alone = iterate(&a, &b, &mut x, &settings, b_norm, |r, z| bad.apply(r, z));
+        assert!(
+            matches!(alone, Err(PcgError::PreconditionerBreakdown(_))),
+            "the short interval must break the cycle: {alone:?}"
+        );
+        let bad = amg::Amg::with_estimate_scaled(&a, 0.3).unwrap();
+        let mut x = vec![0.0; n];
+        let (report, _) = multigrid_with_fallback(&a, &b, &mut x, &settings, b_norm, bad).unwrap();
+        let mut r = vec![0.0; n];
+        spmv(&a, &x, &mut r);
+        let res = r
+            .iter()
+            .zip(&b)
+            .map(|(ax, b)| (b - ax).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(res <= 1e-8 * b_norm, "residual {res:e}");
+        // The Gershgorin hierarchy alone, from zero: the fallback's iterations include more.
+        let mut safe = amg::Amg::with_gershgorin_bounds(&a).unwrap();
+        let mut x = vec![0.0; n];
+        let own = iterate(&a, &b, &mut x, &settings, b_norm, |r, z| safe.apply(r, z)).unwrap();
+        assert!(
+            report.iterations > own.iterations,
+            "{report:?} against {own:?}"
+        );
+        // The default build converges with no fallback, to the same tolerance.
+        let mut x = vec![0.0; n];
+        let (plain, setup) = solve_pcg_phases(&a, &b, &mut x, &settings).unwrap();
+        assert!(
+            plain.relative_residual <= 1e-8 && plain.iterations < 30,
+            "{plain:?}"
+        );
+        assert!(setup > Duration::ZERO);
     }
 }
