@@ -102,7 +102,7 @@ impl Checkpoint {
                 env!("CARGO_PKG_VERSION")
             );
         }
-        let ck: Checkpoint = serde_json::from_value(value)
+        let mut ck: Checkpoint = serde_json::from_value(value)
             .map_err(|e| anyhow::anyhow!("{}: the checkpoint is damaged ({e})", path.display()))?;
         if fnv1a(&serde_json::to_vec(&ck.state)?) != ck.checksum {
             bail!(
@@ -110,6 +110,8 @@ impl Checkpoint {
                 path.display()
             );
         }
+        // A checkpoint from before particle ids: its particles were in id order.
+        ck.state.particles.number_if_unnumbered();
         Ok(ck)
     }
 }

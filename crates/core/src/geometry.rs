@@ -135,6 +135,14 @@ impl CellList {
         cy * self.nx + cx
     }
 
+    /// Rebuilds the grid for `pos` with cells of side `re` and returns the particles in
+    /// cell order (row-major cells; within a cell in index order): the order the searches
+    /// read them in.
+    pub fn ordered(&mut self, pos: &[DVec2], re: f64) -> &[u32] {
+        self.rebuild(pos, re);
+        &self.sorted
+    }
+
     /// Rebuilds the grid for `pos` and writes the neighbours within `re` into `out`,
     /// in parallel. `pos` must be finite (the solver checks that first).
     pub fn search(&mut self, pos: &[DVec2], re: f64, out: &mut NeighborList) {

@@ -95,8 +95,8 @@ pub struct Particles {
     pub face: Vec<DVec2>,
     /// Each particle's number: its place in the arrays when the scenario was built. The
     /// solver puts the arrays into cell order from time to time ([`reorder`]); a particle
-    /// keeps its id, and the frames list the particles in id order. (Empty in a checkpoint
-    /// from before the reordering: the particles were then in id order.)
+    /// keeps its id, and the frames list the particles in id order. (A checkpoint from
+    /// before the reordering has none; loading it numbers its particles in their order.)
     #[serde(default)]
     pub id: Vec<u32>,
 }
@@ -138,55 +138,55 @@ impl Particles {
             .filter(|&i| keep(i))
             .map(|i| i as u32)
             .collect();
-        self.pick(&idx);
+        *self = self.picked(&idx);
     }
 
     /// Rearranges the particles so that the new `i`-th is the old `order[i]`-th (every
     /// field, ids included).
     pub fn permute(&mut self, order: &[u32]) {
         debug_assert_eq!(order.len(), self.len());
-        self.pick(order);
+        *self = self.picked(order);
     }
 
-    /// The particles `idx` (old indices), in that order.
-    fn pick(&mut self, idx: &[u32]) {
-        self.number_if_unnumbered();
-        fn pick<T: Copy>(v: &mut Vec<T>, idx: &[u32]) {
-            *v = idx.iter().map(|&i| v[i as usize]).collect();
+    /// The particles `idx` (old indices), in that order: every field, so that a field
+    /// added to the struct cannot be left behind.
+    fn picked(&self, idx: &[u32]) -> Particles {
+        fn pick<T: Copy>(v: &[T], idx: &[u32]) -> Vec<T> {
+            idx.iter().map(|&i| v[i as usize]).collect()
         }
-        pick(&mut self.pos, idx);
-        pick(&mut self.vel, idx);
-        pick(&mut self.pressure, idx);
-        pick(&mut self.kind, idx);
-        pick(&mut self.gate, idx);
-        pick(&mut self.number_density, idx);
-        pick(&mut self.concentration, idx);
-        pick(&mut self.free_surface, idx);
-        pick(&mut self.body, idx);
-        pick(&mut self.rest, idx);
-        pick(&mut self.face, idx);
-        pick(&mut self.id, idx);
+        Particles {
+            pos: pick(&self.pos, idx),
+            vel: pick(&self.vel, idx),
+            pressure: pick(&self.pressure, idx),
+            kind: pick(&self.kind, idx),
+            gate: pick(&self.gate, idx),
+            number_density: pick(&self.number_density, idx),
+            concentration: pick(&self.concentration, idx),
+            free_surface: pick(&self.free_surface, idx),
+            body: pick(&self.body, idx),
+            rest: pick(&self.rest, idx),
+            face: pick(&self.face, idx),
+            id: pick(&self.id, idx),
+        }
     }
 
     /// Numbers the particles in their present order if they have no ids (a checkpoint
-    /// from before ids: its particles were in id order).
+    /// from before ids, whose particles were in id order: [`crate::checkpoint`] calls it
+    /// on loading, so that every state has its ids).
     pub fn number_if_unnumbered(&mut self) {
         if self.id.len() != self.len() {
             self.id = (0..self.len() as u32).collect();
         }
     }
 
-    /// Whether the particles are in ascending id order (or have no ids).
+    /// Whether the particles are in ascending id order.
     pub fn is_in_id_order(&self) -> bool {
-        self.id.len() != self.len() || self.id.windows(2).all(|w| w[0] < w[1])
+        self.id.windows(2).all(|w| w[0] < w[1])
     }
 
     /// Where each id is in the arrays: `index_of_id()[id]` (`u32::MAX` for an id no longer
     /// there: a gate or body that left).
     pub fn index_of_id(&self) -> Vec<u32> {
-        if self.id.len() != self.len() {
-            return (0..self.len() as u32).collect();
-        }
         let top = self.id.iter().map(|&d| d as usize + 1).max().unwrap_or(0);
         let mut at = vec![u32::MAX; top];
         for (i, &d) in self.id.iter().enumerate() {
@@ -197,13 +197,12 @@ impl Particles {
 
     /// The particles in ascending id order: what the frames show.
     pub fn in_id_order(&self) -> Particles {
-        let mut out = self.clone();
-        if !self.is_in_id_order() {
-            let mut order: Vec<u32> = (0..self.len() as u32).collect();
-            order.sort_unstable_by_key(|&i| self.id[i as usize]);
-            out.permute(&order);
+        if self.is_in_id_order() {
+            return self.clone();
         }
-        out
+        let mut order: Vec<u32> = (0..self.len() as u32).collect();
+        order.sort_unstable_by_key(|&i| self.id[i as usize]);
+        self.picked(&order)
     }
 }
 
@@ -671,15 +670,16 @@ impl Solver {
     pub fn step(&mut self, state: &mut State) -> Result<StepStats, SolverError> {
         self.open_gates(state);
         let n_fluid = state.particles.fluid_count();
+        let (re_max, re_pressure) = neighbours::radii(&self.kernels);
         if reorder::due(&self.params, state.step) {
-            let cell = neighbours::radii(&self.kernels).0;
+            // The cells of the first search, so that its candidates are read in order.
+            let cells = &mut self.work.cells;
             self.timers.time(Stage::Neighbours, || {
-                reorder::reorder(&mut state.particles, n_fluid, cell)
+                reorder::reorder(cells, &mut state.particles, n_fluid, re_max)
             });
         }
         let (step, time) = (state.step, state.time);
         let (v_max, dt) = self.speed_and_time_step(state, n_fluid)?;
-        let (re_max, re_pressure) = neighbours::radii(&self.kernels);
         let Self {
             params,
             kernels,
