@@ -89,7 +89,6 @@ pub fn measure(
         .filter(|f| f.time >= from - 1e-9)
         .collect();
     let mut profile = Vec::new();
-    let mut worst: f64 = 0.0;
     for depth in DEPTHS {
         let (mut sum_p, mut sum_h, mut n) = (0.0, 0.0, 0usize);
         for f in &frames {
@@ -109,9 +108,7 @@ pub fn measure(
             }
         }
         anyhow::ensure!(n > 100, "too few samples ({n}) at depth {depth} m");
-        let (p, h) = (sum_p / n as f64, sum_h / n as f64);
-        worst = worst.max((p / (rho_g * h) - 1.0).abs());
-        profile.push((h, p));
+        profile.push((sum_h / n as f64, sum_p / n as f64));
     }
     let com = |f: &Frame| {
         let (mut s, mut n) = (DVec2::ZERO, 0.0);
@@ -141,8 +138,8 @@ pub fn measure(
         })
         .fold(f64::MIN, f64::max);
     Ok(Column {
+        worst: worst_departure(&profile, rho_g),
         profile,
-        worst,
         drift,
         rise,
     })
@@ -200,6 +197,14 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
     })
 }
 
+/// The largest |p/ρgh − 1| of a profile of (h, p).
+fn worst_departure(profile: &[(f64, f64)], rho_g: f64) -> f64 {
+    profile
+        .iter()
+        .map(|&(h, p)| (p / (rho_g * h) - 1.0).abs())
+        .fold(0.0, f64::max)
+}
+
 /// The members' mean pressure profile (depth by depth), its worst |p/ρgh − 1|, and their
 /// largest drift and rise.
 fn mean_column(columns: &[Column], rho_g: f64) -> Column {
@@ -212,10 +217,7 @@ fn mean_column(columns: &[Column], rho_g: f64) -> Column {
         })
         .collect();
     Column {
-        worst: profile
-            .iter()
-            .map(|&(h, p)| (p / (rho_g * h) - 1.0).abs())
-            .fold(0.0, f64::max),
+        worst: worst_departure(&profile, rho_g),
         profile,
         drift: columns.iter().map(|c| c.drift).fold(0.0, f64::max),
         rise: columns.iter().map(|c| c.rise).fold(0.0, f64::max),
