@@ -248,6 +248,32 @@ struct LoadedRun {
     time_origin: f64,
 }
 
+/// The scenario text `run` runs for `spec` (a file or a built-in name), reseeded, put under
+/// a scheme and refined as asked, in that order (refined last, so that `--refine K`
+/// multiplies the wall layers the run has, the scheme's where one is named), with the name
+/// its errors give it.
+pub fn scenario_text(
+    spec: &str,
+    seed: Option<u64>,
+    refine: Option<u32>,
+    scheme: Option<&str>,
+) -> anyhow::Result<(String, String)> {
+    let (mut text, mut file) = Scenario::load_text(spec)?;
+    if let Some(seed) = seed {
+        text = Scenario::reseed_text(&text, &file, seed)?;
+        file = format!("{file} with --seed {seed}");
+    }
+    if let Some(name) = scheme {
+        text = crate::scenario::scheme::with_scheme_text(&text, &file, name)?;
+        file = format!("{file} with --scheme {name}");
+    }
+    if let Some(k) = refine {
+        text = Scenario::refine_text(&text, &file, k)?;
+        file = format!("{file} with --refine {k}");
+    }
+    Ok((text, file))
+}
+
 fn load(opts: &RunOptions) -> anyhow::Result<LoadedRun> {
     if opts.seed.is_some() && opts.resume.is_some() {
         bail!("--seed and --resume: a resumed run keeps the seeds it started with");
@@ -269,19 +295,12 @@ fn load(opts: &RunOptions) -> anyhow::Result<LoadedRun> {
             (ck.scenario_toml, label, Some((ck.state, ck.end_time)))
         }
         None => {
-            let (mut text, mut file) = Scenario::load_text(&opts.scenario)?;
-            if let Some(seed) = opts.seed {
-                text = Scenario::reseed_text(&text, &file, seed)?;
-                file = format!("{file} with --seed {seed}");
-            }
-            if let Some(k) = opts.refine {
-                text = Scenario::refine_text(&text, &file, k)?;
-                file = format!("{file} with --refine {k}");
-            }
-            if let Some(name) = &opts.scheme {
-                text = crate::scenario::scheme::with_scheme_text(&text, &file, name)?;
-                file = format!("{file} with --scheme {name}");
-            }
+            let (text, file) = scenario_text(
+                &opts.scenario,
+                opts.seed,
+                opts.refine,
+                opts.scheme.as_deref(),
+            )?;
             (text, file, None)
         }
     };

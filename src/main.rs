@@ -447,16 +447,14 @@ fn real_main() -> anyhow::Result<()> {
 
 fn profile(args: ProfileArgs) -> anyhow::Result<()> {
     use sediment_mps_core::profile::{ProfileOptions, profile};
-    let spec = args.scenario.as_deref().unwrap_or(DEFAULT);
-    let (mut text, mut file) = Scenario::load_text(spec)?;
-    if let Some(name) = &args.scheme {
-        text = sediment_mps::scenario::scheme::with_scheme_text(&text, &file, name)?;
-        file = format!("{file} with --scheme {name}");
-    }
-    let mut sc = Scenario::from_toml(&text, &file)?;
-    if let Some(k) = args.refine {
-        sc = sc.refined(k, &file)?;
-    }
+    // The case `run` would run with the same options.
+    let (text, file) = headless::scenario_text(
+        args.scenario.as_deref().unwrap_or(DEFAULT),
+        None,
+        args.refine,
+        args.scheme.as_deref(),
+    )?;
+    let sc = Scenario::from_toml(&text, &file)?;
     anyhow::ensure!(args.steps >= 1, "--steps must be 1 or more");
     anyhow::ensure!(
         args.from.is_finite() && args.from >= 0.0,
