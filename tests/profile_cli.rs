@@ -1,29 +1,43 @@
 //! `sediment-mps profile`: the stage table and its JSON, and clear errors for bad options.
 
-use std::process::Command;
+use std::ffi::OsStr;
+use std::process::{Command, Output};
 
-#[test]
-fn profile_prints_every_stage_and_writes_json_that_adds_up() {
-    let json =
-        std::env::temp_dir().join(format!("sediment-mps-profile-{}.json", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-        .args([
-            "profile",
-            "hydrostatic",
-            "--steps",
-            "3",
-            "--threads",
-            "1",
-            "--json",
-        ])
-        .arg(&json)
+/// `sediment-mps ARGS`, its output collected.
+fn sediment_mps<I: IntoIterator<Item = S>, S: AsRef<OsStr>>(args: I) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+        .args(args)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// `out` succeeded (its standard error shown if not).
+fn assert_success(out: &Output) {
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+#[test]
+fn profile_prints_every_stage_and_writes_json_that_adds_up() {
+    let json =
+        std::env::temp_dir().join(format!("sediment-mps-profile-{}.json", std::process::id()));
+    let mut args: Vec<std::ffi::OsString> = [
+        "profile",
+        "hydrostatic",
+        "--steps",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+    ]
+    .map(Into::into)
+    .to_vec();
+    args.push(json.clone().into());
+    let out = sediment_mps(&args);
+    assert_success(&out);
     let table = String::from_utf8(out.stdout).unwrap();
     for stage in [
         "neighbours",
@@ -66,23 +80,16 @@ fn profile_prints_every_stage_and_writes_json_that_adds_up() {
 #[test]
 fn profile_times_a_shuffled_order_with_and_without_reordering() {
     for every in ["0", "1"] {
-        let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-            .args([
-                "profile",
-                "hydrostatic",
-                "--steps",
-                "2",
-                "--shuffle",
-                "--reorder-every",
-                every,
-            ])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = sediment_mps([
+            "profile",
+            "hydrostatic",
+            "--steps",
+            "2",
+            "--shuffle",
+            "--reorder-every",
+            every,
+        ]);
+        assert_success(&out);
         assert!(String::from_utf8_lossy(&out.stdout).contains("µs per particle-step"));
     }
 }
@@ -95,10 +102,7 @@ fn profile_refuses_bad_options_with_a_message() {
         (vec!["profile", "no-such-case.toml"], "no-such-case.toml"),
         (vec!["profile", "hydrostatic", "--scheme", "nope"], "nope"),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-            .args(&args)
-            .output()
-            .unwrap();
+        let out = sediment_mps(&args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{args:?} succeeded");
         assert!(err.contains(says), "{args:?}: {err}");
