@@ -457,3 +457,56 @@ fn tracker_names_only_lasting_strong_pairs() {
     // The brief pair at 0.55/0.99 was never named.
     assert!(tracker.named()[0].eddies.is_empty());
 }
+
+/// A named eddy whose detection jumps further than the matching distance gets a new id;
+/// once its old id is lost for good (unseen for more than `max_gap_frames`) and the new
+/// eddy has lasted `min_frames` and mirrors its living partner, the name passes to it (as
+/// under `quiet-calibrated` in the paper's case, where A's centre jumped 6 cm at 0.21 s).
+/// A lone eddy that mirrors nothing, or one too weak, takes no name.
+#[test]
+fn a_lost_named_eddy_passes_its_name_to_the_one_that_mirrors_its_partner() {
+    use Rotation::{Clockwise as Cw, CounterClockwise as Ccw};
+    let params = TrackerParams::default();
+    assert_eq!((params.min_frames, params.max_gap_frames), (5, 3));
+    let mut tracker = EddyTracker::new(params);
+    let mut t = 0.0;
+    let mut push = |tracker: &mut EddyTracker, eddies: Vec<Eddy>| {
+        t += 0.01;
+        tracker.push(t, eddies);
+    };
+    for _ in 0..6 {
+        push(
+            &mut tracker,
+            vec![eddy(0.55, 0.16, Cw, 0.2), eddy(0.99, 0.16, Ccw, 0.2)],
+        );
+    }
+    let (a, a2) = (tracker.id_of("A").unwrap(), tracker.id_of("A'").unwrap());
+    // A jumps 7 cm (beyond 5 cm and its 4 cm radius); a weak cw eddy appears on the
+    // left too, and a strong one that mirrors nothing.
+    let moved = || {
+        vec![
+            eddy(0.48, 0.16, Cw, 0.2),
+            eddy(0.40, 0.05, Cw, 0.2),
+            eddy(0.60, 0.08, Cw, 0.01),
+            eddy(0.99, 0.16, Ccw, 0.2),
+        ]
+    };
+    for k in 0..4 {
+        push(&mut tracker, moved());
+        // Not yet: the old id could still come back (k < 3), then the new one is too young.
+        assert_eq!(tracker.id_of("A"), Some(a), "frame {k} after the jump");
+    }
+    push(&mut tracker, moved());
+    let successor = tracker.id_of("A").unwrap();
+    assert_ne!(successor, a);
+    assert_eq!(tracker.id_of("A'"), Some(a2));
+    let last = tracker.named().pop().unwrap();
+    let names: Vec<(&str, f64)> = last.eddies.iter().map(|(n, e)| (*n, e.centre.x)).collect();
+    assert_eq!(names, vec![("A", 0.48), ("A'", 0.99)]);
+    // The early frames keep the old id's name.
+    assert_eq!(
+        tracker.named()[0].eddies[0],
+        ("A", &eddy(0.55, 0.16, Cw, 0.2))
+    );
+    assert_eq!(tracker.name_of(a), Some("A"));
+}

@@ -90,13 +90,23 @@ const NAMES: [&str; 4] = ["A", "A'", "B", "B'"];
 /// wins, as the primary eddies are the strongest structures. After that, the first
 /// symmetric pair of unnamed eddies that lies nearer the axis than A and A' in a frame
 /// where both still exist is named B (left) and B'. Nothing else is named.
+///
+/// A name whose eddy the tracker has lost for good (unseen for more than `max_gap_frames`
+/// frames, so its id can no longer be matched) while its partner lives passes on to the
+/// unnamed, lasting eddy that mirrors the partner by the same tests as the naming (the
+/// partner's opposite sense, within `pair_tolerance` of its mirror image, at least
+/// `min_strength_fraction` of its |Γ|; for B or B', between A/A′ and the axis): the paper
+/// names its eddies by where they stand in a snapshot, and a detection whose centre jumps
+/// further than the matching distance in one frame is still the same eddy.
 #[derive(Clone, Debug)]
 pub struct EddyTracker {
     params: TrackerParams,
     frames: Vec<TrackedFrame>,
     next_id: u64,
-    /// id → name.
+    /// id → name, for every id that has carried one.
     names: BTreeMap<u64, &'static str>,
+    /// name → the id that carries it now.
+    current: BTreeMap<&'static str, u64>,
     /// id → number of frames it has been seen in.
     age: BTreeMap<u64, usize>,
     /// id → (index of the last frame it was seen in, the eddy then).
@@ -110,6 +120,7 @@ impl EddyTracker {
             frames: Vec::new(),
             next_id: 0,
             names: BTreeMap::new(),
+            current: BTreeMap::new(),
             age: BTreeMap::new(),
             last_seen: BTreeMap::new(),
         }
@@ -132,6 +143,7 @@ impl EddyTracker {
             *self.age.entry(t.id).or_insert(0) += 1;
             self.last_seen.insert(t.id, (index, t.eddy));
         }
+        self.pass_on_lost_names(&tracked, index);
         self.name_pairs(&tracked);
         self.frames.push(TrackedFrame {
             time,
@@ -150,12 +162,14 @@ impl EddyTracker {
         self.names.get(&id).copied()
     }
 
-    /// The id that carries a name, if any eddy has been given it.
+    /// The id that carries a name now, if any eddy has been given it.
     pub fn id_of(&self, name: &str) -> Option<u64> {
-        self.names
-            .iter()
-            .find(|(_, n)| **n == name)
-            .map(|(id, _)| *id)
+        self.current.get(name).copied()
+    }
+
+    fn give_name(&mut self, id: u64, name: &'static str) {
+        self.names.insert(id, name);
+        self.current.insert(name, id);
     }
 
     /// Per frame, the named eddies present: (name, eddy) in the order A, A', B, B'.
@@ -224,10 +238,10 @@ impl EddyTracker {
             .fold(0.0, f64::max);
         let f = self.params.min_strength_fraction;
         if self.id_of("A").is_none()
-            && let Some((l, r)) = self.best_pair(frame, |_| true, |_| true, f * strongest)
+            && let Some((l, r)) = self.best_pair(frame, |_| true, |_| true, f * strongest, None)
         {
-            self.names.insert(l, "A");
-            self.names.insert(r, "A'");
+            self.give_name(l, "A");
+            self.give_name(r, "A'");
         }
         if self.id_of("B").is_none() {
             let find = |name: &str| {
@@ -238,42 +252,98 @@ impl EddyTracker {
             if let (Some(a_left), Some(a_right)) = (find("A"), find("A'"))
                 && let Some((l, r)) = self.best_pair(
                     frame,
-                    |e| e.centre.x > a_left.centre.x,
-                    |e| e.centre.x < a_right.centre.x,
+                    |t| t.eddy.centre.x > a_left.centre.x,
+                    |t| t.eddy.centre.x < a_right.centre.x,
                     f * a_left.circulation.abs().min(a_right.circulation.abs()),
+                    None,
                 )
             {
-                self.names.insert(l, "B");
-                self.names.insert(r, "B'");
+                self.give_name(l, "B");
+                self.give_name(r, "B'");
+            }
+        }
+    }
+
+    /// Passes each name whose eddy is lost for good to its successor (see [`EddyTracker`]),
+    /// `index` being this frame's.
+    fn pass_on_lost_names(&mut self, frame: &[TrackedEddy], index: usize) {
+        let in_frame = |id: Option<u64>| frame.iter().find(|t| Some(t.id) == id).map(|t| t.eddy);
+        let max_gap = self.params.max_gap_frames;
+        let f = self.params.min_strength_fraction;
+        for (left, right) in [("A", "A'"), ("B", "B'")] {
+            let (Some(l), Some(r)) = (self.id_of(left), self.id_of(right)) else {
+                continue;
+            };
+            // B and B' stand between A/A′ and the axis.
+            let (a_left, a_right) = if left == "B" {
+                let (Some(a), Some(a2)) = (in_frame(self.id_of("A")), in_frame(self.id_of("A'")))
+                else {
+                    continue;
+                };
+                (a.centre.x, a2.centre.x)
+            } else {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            };
+            let inside = |t: &TrackedEddy| t.eddy.centre.x > a_left && t.eddy.centre.x < a_right;
+            let lost = |id: u64| {
+                self.last_seen
+                    .get(&id)
+                    .is_some_and(|(seen, _)| seen + max_gap + 1 < index)
+            };
+            let successor = match (in_frame(Some(l)), in_frame(Some(r))) {
+                (None, Some(partner)) if lost(l) => self
+                    .best_pair(
+                        frame,
+                        inside,
+                        |t| t.id == r,
+                        f * partner.circulation.abs(),
+                        Some(r),
+                    )
+                    .map(|(id, _)| (id, left)),
+                (Some(partner), None) if lost(r) => self
+                    .best_pair(
+                        frame,
+                        |t| t.id == l,
+                        inside,
+                        f * partner.circulation.abs(),
+                        Some(l),
+                    )
+                    .map(|(_, id)| (id, right)),
+                _ => None,
+            };
+            if let Some((id, name)) = successor {
+                self.give_name(id, name);
             }
         }
     }
 
     /// The strongest symmetric pair of unnamed eddies (left id, right id), the left one
-    /// passing `left_ok` and the right one `right_ok`, both turning at least `min_strength`.
+    /// passing `left_ok` and the right one `right_ok`, both turning at least `min_strength`;
+    /// `partner`, a named id, may stand in the pair too (a successor's partner).
     fn best_pair(
         &self,
         frame: &[TrackedEddy],
-        left_ok: impl Fn(&Eddy) -> bool,
-        right_ok: impl Fn(&Eddy) -> bool,
+        left_ok: impl Fn(&TrackedEddy) -> bool,
+        right_ok: impl Fn(&TrackedEddy) -> bool,
         min_strength: f64,
+        partner: Option<u64>,
     ) -> Option<(u64, u64)> {
         let axis = self.params.x_axis;
         let unnamed = |t: &&TrackedEddy| {
-            !self.names.contains_key(&t.id)
+            (Some(t.id) == partner || !self.names.contains_key(&t.id))
                 && self.age.get(&t.id).copied().unwrap_or(0) >= self.params.min_frames
         };
         let mut best: Option<(f64, f64, u64, u64)> = None; // (strength, mismatch, l, r)
         for l in frame
             .iter()
             .filter(unnamed)
-            .filter(|t| t.eddy.centre.x < axis && left_ok(&t.eddy))
+            .filter(|t| t.eddy.centre.x < axis && left_ok(t))
         {
             let mirror = DVec2::new(2.0 * axis - l.eddy.centre.x, l.eddy.centre.y);
             for r in frame
                 .iter()
                 .filter(unnamed)
-                .filter(|t| t.eddy.centre.x > axis && right_ok(&t.eddy))
+                .filter(|t| t.eddy.centre.x > axis && right_ok(t))
             {
                 let mismatch = mirror.distance(r.eddy.centre);
                 if r.eddy.rotation == l.eddy.rotation || mismatch > self.params.pair_tolerance {
