@@ -181,7 +181,7 @@ struct EnsembleArgs {
 #[derive(clap::Args)]
 struct ValidateArgs {
     /// Run every case under this scheme alone (the case files' own scheme settings taken
-    /// out): gotoh-fredsoe-2000 or quiet-4d0.
+    /// out): a preset of assets/schemes/ (gotoh-fredsoe-2000, quiet-4d0, quiet-calibrated).
     #[arg(long, value_name = "NAME")]
     scheme: Option<String>,
     /// Set a scenario field in every case (after --scheme), e.g.
@@ -417,31 +417,48 @@ fn real_main() -> anyhow::Result<()> {
             let setup = sc.setup();
             let p = &setup.state.particles;
             use sediment_mps::solver::Kind;
-            println!(
+            use std::fmt::Write;
+            let mut out = String::new();
+            writeln!(
+                out,
                 "{file}: {:?} is valid: {} liquid, {} solid, {} wall particles",
                 sc.name,
                 p.count(Kind::Liquid),
                 p.count(Kind::Solid),
                 p.count(Kind::Wall)
-            );
+            )?;
             let (text, label) = Scenario::load_text(scenario.as_deref().unwrap_or(DEFAULT))?;
-            println!("numerical settings (field = value  [source]):");
+            writeln!(out, "numerical settings (field = value  [source]):")?;
             for s in sediment_mps::scenario::scheme::resolved_settings(&text, &label)? {
-                println!("  {:40} = {:24} [{}]", s.field, s.value, s.source);
+                writeln!(out, "  {:40} = {:24} [{}]", s.field, s.value, s.source)?;
             }
             if refine.is_some() {
-                println!("  (tank.wall_layers above is the file's; --refine multiplies it)");
+                writeln!(
+                    out,
+                    "  (tank.wall_layers above is the file's; --refine multiplies it)"
+                )?;
             }
-            Ok(())
+            print_to_stdout(&out)
         }
         Command::Profile(args) => profile(args),
         Command::Scenarios => {
+            let mut out = String::new();
             for (name, text) in BUILTIN {
                 let sc = Scenario::from_toml(text, name)?;
-                println!("{name:20} {}", sc.name);
+                out += &format!("{name:20} {}\n", sc.name);
             }
-            Ok(())
+            print_to_stdout(&out)
         }
+    }
+}
+
+/// Writes a listing to stdout; a reader that stops early (`check FILE | head`) is not an
+/// error (println! would panic on the broken pipe).
+fn print_to_stdout(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }
 

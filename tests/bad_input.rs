@@ -386,3 +386,22 @@ fn run_with_refine_writes_the_refined_scenario() {
         &["--refine", "--resume"],
     );
 }
+
+/// `check FILE | head -1`: the reader closes the pipe after one line; `check` stops quietly
+/// with success instead of panicking on the broken pipe (as println! does).
+#[test]
+fn check_into_a_closed_pipe_is_not_a_panic() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+        .args(["check", "gotoh-fredsoe-2000"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before the listing is written.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
