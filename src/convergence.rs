@@ -145,6 +145,9 @@ fn eddy_centre(summary: &serde_json::Value, name: &str) -> Option<(f64, f64)> {
         .and_then(|e| Some((e.get("x_m")?.as_f64()?, e.get("y_m")?.as_f64()?)))
 }
 
+/// The time of the surge reach the table reads (s): issue 30's "surge reach at 0.6 s".
+const SURGE_REACH_TIME: f64 = 0.6;
+
 /// The table from the levels' folders.
 pub fn collect(out: &Path, levels: &[u32], scenario: &str) -> anyhow::Result<ConvergenceTable> {
     let mut quantities: Vec<Quantity> = Vec::new();
@@ -216,6 +219,27 @@ pub fn collect(out: &Path, levels: &[u32], scenario: &str) -> anyhow::Result<Con
                 );
             }
         }
+        // Issue 30's convergence measures: the surge's reach at 0.6 s (the nearest frame
+        // within 0.02 s, as `validate`'s paper-convergence reads it) and the deposit at
+        // the end (the paper's case: 1 s).
+        let surge = read_surge(&dir)?;
+        let at = surge
+            .iter()
+            .min_by(|a, b| {
+                (a.0 - SURGE_REACH_TIME)
+                    .abs()
+                    .total_cmp(&(b.0 - SURGE_REACH_TIME).abs())
+            })
+            .filter(|r| (r.0 - SURGE_REACH_TIME).abs() < 0.02);
+        put("surge_left_reach_at_0.6s", "m", l, at.and_then(|r| r.1));
+        put("surge_right_reach_at_0.6s", "m", l, at.and_then(|r| r.2));
+        put(
+            "deposit_centroid",
+            "m",
+            l,
+            num(&["engineering", "centroid_m"]),
+        );
+        put("deposit_spread", "m", l, num(&["engineering", "spread_m"]));
         put(
             "suspended_fraction",
             "–",
@@ -236,7 +260,8 @@ pub fn collect(out: &Path, levels: &[u32], scenario: &str) -> anyhow::Result<Con
 }
 
 /// `convergence.csv`: one row per quantity, a column per level, then the difference of
-/// each level from the one before it.
+/// each level from the one before it, then that difference in percent of the finer
+/// level's value.
 fn write_csv(path: &Path, t: &ConvergenceTable) -> anyhow::Result<()> {
     let mut f = std::io::BufWriter::new(
         std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?,
@@ -248,6 +273,11 @@ fn write_csv(path: &Path, t: &ConvergenceTable) -> anyhow::Result<()> {
             .windows(2)
             .map(|w| format!("diff_refine_{}_minus_{}", w[1], w[0])),
     );
+    header.extend(
+        t.levels
+            .windows(2)
+            .map(|w| format!("percent_refine_{}_vs_{}", w[1], w[0])),
+    );
     writeln!(f, "{}", header.join(","))?;
     let cell = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
     for q in &t.quantities {
@@ -255,6 +285,10 @@ fn write_csv(path: &Path, t: &ConvergenceTable) -> anyhow::Result<()> {
         row.extend(q.values.iter().map(|&v| cell(v)));
         row.extend(q.values.windows(2).map(|w| match (w[0], w[1]) {
             (Some(a), Some(b)) => cell(Some(b - a)),
+            _ => String::new(),
+        }));
+        row.extend(q.values.windows(2).map(|w| match (w[0], w[1]) {
+            (Some(a), Some(b)) if b != 0.0 => format!("{:.2}", 100.0 * (b - a) / b.abs()),
             _ => String::new(),
         }));
         writeln!(f, "{}", row.join(","))?;

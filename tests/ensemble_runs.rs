@@ -163,10 +163,21 @@ fn a_convergence_study_runs_each_level_once_and_tabulates_them() {
     );
     let csv = std::fs::read_to_string(out.join("convergence.csv")).unwrap();
     assert!(
-        csv.starts_with("quantity,unit,refine_1,refine_2,diff_refine_2_minus_1\n"),
+        csv.starts_with(
+            "quantity,unit,refine_1,refine_2,diff_refine_2_minus_1,percent_refine_2_vs_1\n"
+        ),
         "{csv}"
     );
     assert!(csv.contains("\nprobe_A_arrival,s,") && csv.contains("\nrun_up_left,m,"));
+    // Issue 30's measures: a row each (empty cells where a level has no surge by 0.6 s).
+    for q in [
+        "surge_left_reach_at_0.6s",
+        "surge_right_reach_at_0.6s",
+        "deposit_centroid",
+        "deposit_spread",
+    ] {
+        assert!(csv.contains(&format!("\n{q},m,")), "{q}: {csv}");
+    }
     assert!(out.join("convergence.png").exists() && out.join("convergence.json").exists());
     // A level run again would rewrite its summary.json.
     let wall = |dir: &str| {

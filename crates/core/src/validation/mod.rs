@@ -368,10 +368,13 @@ pub fn case_ids() -> Vec<&'static str> {
 
 /// A run stopped early is an error of the case that names where it stopped.
 pub fn completed(run: &crate::simulation::CollectedRun, label: &str) -> anyhow::Result<()> {
+    use crate::stream::Outcome;
     match &run.end.outcome {
-        crate::stream::Outcome::Completed => Ok(()),
-        other => anyhow::bail!(
-            "{label}: the run stopped at t = {:.4} s: {other:?}",
+        Outcome::Completed => Ok(()),
+        // The solver's error names its step and time.
+        Outcome::Failed { error, .. } => anyhow::bail!("{label}: the run failed: {error}"),
+        Outcome::Stopped { reason } => anyhow::bail!(
+            "{label}: the run stopped at t = {:.4} s: {reason}",
             run.end.time
         ),
     }

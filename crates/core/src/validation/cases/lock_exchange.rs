@@ -8,8 +8,9 @@
 //!
 //! One run is one sample of the particles' noise (it grows by about e³⁰ over the run), so
 //! the full version asks the mean of several members, member k with gravity scaled by
-//! 1 + k·10⁻⁹ (Fr read from the file's constants changes by 1e-8): five at H/d0 = 15 and
-//! two at 30 (`refined(2)`, about 3.5 minutes each on two cores).
+//! 1 + k·10⁻⁹ (Fr read from the file's constants changes by 1e-8): five at H/d0 = 15,
+//! two at 30 (`refined(2)`, about 3.5 minutes each on two cores) and one at 45
+//! (`refined(3)`, about 12 minutes), the three depths issue 30 asks.
 
 use crate::analysis::{LockFronts, front_speed, lock_exchange_fronts};
 use crate::scenario::Scenario;
@@ -22,7 +23,7 @@ use crate::validation::{
 
 pub const CASE: Case = Case {
     id: "lock-exchange",
-    title: "Boussinesq lock exchange at H/d0 = 15 and 30",
+    title: "Boussinesq lock exchange at H/d0 = 15, 30 and 45",
     scenario: "lock-exchange",
     run,
 };
@@ -54,6 +55,18 @@ pub const DENSE_30: Criterion = Criterion {
 /// The light front's Fr at H/d0 = 30, the mean of two members.
 pub const LIGHT_30: Criterion = Criterion {
     quantity: "light (surface) front Fr = U/√(g′H), H/d0 = 30, mean of 2 members",
+    ..DENSE_15
+};
+
+/// The dense front's Fr at H/d0 = 45, one run.
+pub const DENSE_45: Criterion = Criterion {
+    quantity: "dense (bed) front Fr = U/√(g′H), H/d0 = 45, one run",
+    ..DENSE_15
+};
+
+/// The light front's Fr at H/d0 = 45, one run.
+pub const LIGHT_45: Criterion = Criterion {
+    quantity: "light (surface) front Fr = U/√(g′H), H/d0 = 45, one run",
     ..DENSE_15
 };
 
@@ -246,6 +259,10 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
             let fine = sc.refined(2, &label)?;
             let e30 = ensemble(&fine, 2, opts, &label)?;
             sets.push((e30, [DENSE_30, LIGHT_30]));
+            let label = format!("{} refined 3", CASE.scenario);
+            let finest = sc.refined(3, &label)?;
+            let e45 = ensemble(&finest, 1, opts, &label)?;
+            sets.push((e45, [DENSE_45, LIGHT_45]));
         }
     }
     for (e, [dense_c, light_c]) in &sets {
@@ -270,7 +287,7 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
     }
     if opts.mode == crate::validation::Mode::Full {
         notes.push(
-            "H/d0 = 30 by the mean of two members only (each about 3.5 minutes on two cores): docs/density-driven-flow.md's mean of four members at 30 is 0.443 / 0.530 (dense / light)".into(),
+            "H/d0 = 30 by the mean of two members only (each about 3.5 minutes on two cores): docs/density-driven-flow.md's mean of four members at 30 is 0.443 / 0.530 (dense / light); H/d0 = 45 by one run (about 12 minutes)".into(),
         );
     }
     notes.push(
@@ -315,14 +332,19 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
 mod tests {
     use super::*;
 
-    /// The full version's second resolution is a valid file at H/d0 = 30 (the full run
-    /// takes minutes, so only its set-up is checked here).
+    /// The full version's finer resolutions are valid files at H/d0 = 30 and 45 (the full
+    /// run takes many minutes, so only their set-up is checked here).
     #[test]
-    fn the_full_version_refines_the_file_to_30_particles_per_depth() {
+    fn the_full_version_refines_the_file_to_30_and_45_particles_per_depth() {
         let sc = Options::default().scenario(CASE.scenario).unwrap();
-        let fine = sc.refined(2, "lock-exchange refined 2").unwrap();
-        let depth = fine.blocks.iter().map(|b| b.y[1]).fold(0.0, f64::max);
-        assert!((depth / fine.physics.d0 - 30.0).abs() < 1e-9);
+        for (k, per_depth) in [(2, 30.0), (3, 45.0)] {
+            let fine = sc.refined(k, "lock-exchange refined").unwrap();
+            let depth = fine.blocks.iter().map(|b| b.y[1]).fold(0.0, f64::max);
+            assert!(
+                (depth / fine.physics.d0 - per_depth).abs() < 1e-9,
+                "refine {k}"
+            );
+        }
     }
 
     #[test]
