@@ -669,11 +669,12 @@ pub struct NamedEddy {
 
 /// The named eddies of the tracked frame nearest `time`, if one lies within `tolerance`.
 fn named_eddies_at(tracker: &EddyTracker, time: f64, tolerance: f64) -> Vec<NamedEddy> {
-    let Some(frame) = tracker
+    let Some((k, frame)) = tracker
         .frames()
         .iter()
-        .filter(|f| (f.time - time).abs() <= tolerance)
-        .min_by(|a, b| (a.time - time).abs().total_cmp(&(b.time - time).abs()))
+        .enumerate()
+        .filter(|(_, f)| (f.time - time).abs() <= tolerance)
+        .min_by(|a, b| (a.1.time - time).abs().total_cmp(&(b.1.time - time).abs()))
     else {
         return Vec::new();
     };
@@ -682,7 +683,7 @@ fn named_eddies_at(tracker: &EddyTracker, time: f64, tolerance: f64) -> Vec<Name
         .iter()
         .filter_map(|t| {
             Some(NamedEddy {
-                name: tracker.name_of(t.id)?,
+                name: tracker.name_in(t.id, k)?,
                 time_s: frame.time,
                 x_m: t.eddy.centre.x,
                 y_m: t.eddy.centre.y,

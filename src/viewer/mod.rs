@@ -748,8 +748,8 @@ impl ViewerApp {
             let d = self.session.feed.data.lock().unwrap();
             let names: Vec<String> = shown
                 .iter()
-                .flat_map(|v| &v.eddies)
-                .map(|t| d.eddy_name(t.id).unwrap_or_default())
+                .flat_map(|v| v.eddies.iter().map(|t| (t, v.tracked_index)))
+                .map(|(t, k)| d.eddy_name(t.id, k).unwrap_or_default())
                 .collect();
             (d.max_speed, names)
         };

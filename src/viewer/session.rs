@@ -25,6 +25,8 @@ use std::time::Instant;
 pub struct ViewFrame {
     pub frame: Arc<Frame>,
     pub eddies: Vec<TrackedEddy>,
+    /// Its index among the tracker's frames (a name passed on later holds from a frame on).
+    pub tracked_index: usize,
 }
 
 /// Time series for the live plots, each point (simulated time, value). Bounded: when a
@@ -88,9 +90,11 @@ impl FeedData {
     pub fn newest(&self) -> Option<&ViewFrame> {
         self.frames.back()
     }
-    /// The display name of an eddy: A, A′, B, B′ once named.
-    pub fn eddy_name(&self, id: u64) -> Option<String> {
-        self.tracker.name_of(id).map(|n| n.replace('\'', "′"))
+    /// The display name of an eddy in the tracker's frame `index`: A, A′, B, B′ once named.
+    pub fn eddy_name(&self, id: u64, index: usize) -> Option<String> {
+        self.tracker
+            .name_in(id, index)
+            .map(|n| n.replace('\'', "′"))
     }
 }
 
@@ -230,6 +234,7 @@ impl Consumer for FeedConsumer {
             .fold(0.0, f64::max);
         let mut d = self.0.data.lock().unwrap();
         let eddies = d.tracker.push(frame.time, found).eddies.clone();
+        let tracked_index = d.tracker.frames().len() - 1;
         d.max_speed = d.max_speed.max(speed);
         for p in &frame.probes {
             let point = [frame.time, p.concentration];
@@ -244,6 +249,7 @@ impl Consumer for FeedConsumer {
         d.frames.push_back(ViewFrame {
             frame: Arc::new(frame.clone()),
             eddies,
+            tracked_index,
         });
         drop(d);
         (self.0.repaint)();

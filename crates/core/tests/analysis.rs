@@ -462,7 +462,8 @@ fn tracker_names_only_lasting_strong_pairs() {
 /// once its old id is lost for good (unseen for more than `max_gap_frames`) and the new
 /// eddy has lasted `min_frames` and mirrors its living partner, the name passes to it (as
 /// under `quiet-calibrated` in the paper's case, where A's centre jumped 6 cm at 0.21 s).
-/// A lone eddy that mirrors nothing, or one too weak, takes no name.
+/// In the frames where the two were seen together the name stays the old one's, so no
+/// frame has two A's. A lone eddy that mirrors nothing, or one too weak, takes no name.
 #[test]
 fn a_lost_named_eddy_passes_its_name_to_the_one_that_mirrors_its_partner() {
     use Rotation::{Clockwise as Cw, CounterClockwise as Ccw};
@@ -474,39 +475,45 @@ fn a_lost_named_eddy_passes_its_name_to_the_one_that_mirrors_its_partner() {
         t += 0.01;
         tracker.push(t, eddies);
     };
+    let (old, new) = (eddy(0.55, 0.16, Cw, 0.2), eddy(0.48, 0.16, Cw, 0.2));
+    let partner = eddy(0.99, 0.16, Ccw, 0.2);
     for _ in 0..6 {
-        push(
-            &mut tracker,
-            vec![eddy(0.55, 0.16, Cw, 0.2), eddy(0.99, 0.16, Ccw, 0.2)],
-        );
+        push(&mut tracker, vec![old, partner]);
     }
     let (a, a2) = (tracker.id_of("A").unwrap(), tracker.id_of("A'").unwrap());
-    // A jumps 7 cm (beyond 5 cm and its 4 cm radius); a weak cw eddy appears on the
-    // left too, and a strong one that mirrors nothing.
-    let moved = || {
-        vec![
-            eddy(0.48, 0.16, Cw, 0.2),
-            eddy(0.40, 0.05, Cw, 0.2),
-            eddy(0.60, 0.08, Cw, 0.01),
-            eddy(0.99, 0.16, Ccw, 0.2),
-        ]
-    };
+    // A new eddy 7 cm from A (beyond 5 cm and its 4 cm radius) beside it for two frames;
+    // a strong cw eddy that mirrors nothing and a weak one that does, on the left too.
+    let others = [eddy(0.40, 0.05, Cw, 0.2), eddy(0.60, 0.08, Cw, 0.01)];
+    for _ in 0..2 {
+        push(&mut tracker, vec![old, new, others[0], others[1], partner]);
+    }
+    // Then A is gone: its id is lost after more than three frames unseen, and the name
+    // passes in the fifth (frame 12).
     for k in 0..4 {
-        push(&mut tracker, moved());
-        // Not yet: the old id could still come back (k < 3), then the new one is too young.
+        push(&mut tracker, vec![new, others[0], others[1], partner]);
         assert_eq!(tracker.id_of("A"), Some(a), "frame {k} after the jump");
     }
-    push(&mut tracker, moved());
+    push(&mut tracker, vec![new, others[0], others[1], partner]);
     let successor = tracker.id_of("A").unwrap();
     assert_ne!(successor, a);
     assert_eq!(tracker.id_of("A'"), Some(a2));
-    let last = tracker.named().pop().unwrap();
-    let names: Vec<(&str, f64)> = last.eddies.iter().map(|(n, e)| (*n, e.centre.x)).collect();
-    assert_eq!(names, vec![("A", 0.48), ("A'", 0.99)]);
-    // The early frames keep the old id's name.
-    assert_eq!(
-        tracker.named()[0].eddies[0],
-        ("A", &eddy(0.55, 0.16, Cw, 0.2))
-    );
+    let named = tracker.named();
+    let names = |k: usize| -> Vec<(&str, f64)> {
+        named[k]
+            .eddies
+            .iter()
+            .map(|(n, e)| (*n, e.centre.x))
+            .collect()
+    };
+    for k in 0..8 {
+        assert_eq!(names(k), vec![("A", 0.55), ("A'", 0.99)], "frame {k}");
+    }
+    for k in 8..13 {
+        assert_eq!(names(k), vec![("A", 0.48), ("A'", 0.99)], "frame {k}");
+    }
     assert_eq!(tracker.name_of(a), Some("A"));
+    assert_eq!(
+        (tracker.name_in(successor, 7), tracker.name_in(successor, 8)),
+        (None, Some("A"))
+    );
 }

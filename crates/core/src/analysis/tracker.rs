@@ -105,6 +105,10 @@ pub struct EddyTracker {
     next_id: u64,
     /// id → name, for every id that has carried one.
     names: BTreeMap<u64, &'static str>,
+    /// id → the first frame index in which it carries its name: 0 for a pair named when
+    /// it appeared (the name holds for the eddy's earlier frames too), the frame after its
+    /// predecessor was last seen for a successor (so two eddies never share a name).
+    named_from: BTreeMap<u64, usize>,
     /// name → the id that carries it now.
     current: BTreeMap<&'static str, u64>,
     /// id → number of frames it has been seen in.
@@ -121,6 +125,7 @@ impl EddyTracker {
             next_id: 0,
             names: BTreeMap::new(),
             current: BTreeMap::new(),
+            named_from: BTreeMap::new(),
             age: BTreeMap::new(),
             last_seen: BTreeMap::new(),
         }
@@ -157,9 +162,16 @@ impl EddyTracker {
         &self.frames
     }
 
-    /// The name of an id, if it has one.
+    /// The name of an id, if it has one (from the frame it took it on: [`Self::name_in`]).
     pub fn name_of(&self, id: u64) -> Option<&'static str> {
         self.names.get(&id).copied()
+    }
+
+    /// The name an id carries in the frame of index `frame`: a successor's name holds from
+    /// the frame after its predecessor was last seen, not in the frames the two shared.
+    pub fn name_in(&self, id: u64, frame: usize) -> Option<&'static str> {
+        let from = self.named_from.get(&id).copied().unwrap_or(0);
+        self.name_of(id).filter(|_| frame >= from)
     }
 
     /// The id that carries a name now, if any eddy has been given it.
@@ -168,6 +180,11 @@ impl EddyTracker {
     }
 
     fn give_name(&mut self, id: u64, name: &'static str) {
+        if let Some(&before) = self.current.get(name) {
+            // A successor: the name is its own from the frame after the lost one's last.
+            let last = self.last_seen.get(&before).map_or(0, |(seen, _)| seen + 1);
+            self.named_from.insert(id, last);
+        }
         self.names.insert(id, name);
         self.current.insert(name, id);
     }
@@ -176,11 +193,12 @@ impl EddyTracker {
     pub fn named(&self) -> Vec<NamedFrame<'_>> {
         self.frames
             .iter()
-            .map(|f| {
+            .enumerate()
+            .map(|(k, f)| {
                 let mut eddies: Vec<(&'static str, &Eddy)> = f
                     .eddies
                     .iter()
-                    .filter_map(|t| self.name_of(t.id).map(|n| (n, &t.eddy)))
+                    .filter_map(|t| self.name_in(t.id, k).map(|n| (n, &t.eddy)))
                     .collect();
                 eddies.sort_by_key(|(n, _)| NAMES.iter().position(|m| m == n));
                 NamedFrame {
@@ -380,7 +398,7 @@ pub fn write_eddies_csv(path: impl AsRef<Path>, tracker: &EddyTracker) -> anyhow
             out,
             "time_s,id,name,x_m,y_m,rotation,circulation_m2_s,radius_m"
         )?;
-        for frame in tracker.frames() {
+        for (k, frame) in tracker.frames().iter().enumerate() {
             for t in &frame.eddies {
                 let e = &t.eddy;
                 writeln!(
@@ -388,7 +406,7 @@ pub fn write_eddies_csv(path: impl AsRef<Path>, tracker: &EddyTracker) -> anyhow
                     "{},{},{},{},{},{},{},{}",
                     frame.time,
                     t.id,
-                    tracker.name_of(t.id).unwrap_or(""),
+                    tracker.name_in(t.id, k).unwrap_or(""),
                     e.centre.x,
                     e.centre.y,
                     e.rotation.as_str(),
