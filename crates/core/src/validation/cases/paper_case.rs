@@ -100,7 +100,7 @@ pub const B_PAIR: Criterion = Criterion {
     quantity: "a second pair B/B′ inside A/A′ in some frame of 0.6–0.8 s (1 = yes)",
     unit: "",
     tolerance: Tolerance::Reported,
-    tolerance_source: "reported, not judged: the model forms B/B′ in only 5 of 16 equally likely dumps (README, `ensemble`), so one dump without it is no regression",
+    tolerance_source: "reported, not judged: the tracker finds B/B′ in 14 of 16 equally likely dumps (README, `ensemble`), so one dump without it is no regression",
     known_gap: None,
 };
 
@@ -239,7 +239,7 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
         let r = Reference::new(1.0, format!("B/B′ inside A/A′ at {t_b} s; {cite}"));
         readings.push(B_PAIR.check(r, f64::from(u8::from(b))));
         notes.push(
-            "B/B′ is the tracker's second named pair inside A/A′ (A < B < axis < B′ < A′, turning opposite ways); the model forms it in only 5 of 16 equally likely dumps (README)".into(),
+            "B/B′ is the tracker's second named pair inside A/A′ (A < B < axis < B′ < A′, turning opposite ways); the tracker finds it in 14 of 16 equally likely dumps, weak and near the axis in some (README)".into(),
         );
     }
     Ok(CaseOutput {
