@@ -5,6 +5,7 @@
 //! (`convergence.png`). Resumable: a level whose run finished is not run again, an
 //! unfinished one continues from its last checkpoint.
 
+use crate::analysis::nearest_in_time;
 use crate::headless::{self, RunOptions};
 use crate::stream::Outcome;
 use anyhow::{Context, bail};
@@ -223,13 +224,7 @@ pub fn collect(out: &Path, levels: &[u32], scenario: &str) -> anyhow::Result<Con
         // within 0.02 s, as `validate`'s paper-convergence reads it) and the deposit at
         // the end (the paper's case: 1 s).
         let surge = read_surge(&dir)?;
-        let at = surge
-            .iter()
-            .min_by(|a, b| {
-                (a.0 - SURGE_REACH_TIME)
-                    .abs()
-                    .total_cmp(&(b.0 - SURGE_REACH_TIME).abs())
-            })
+        let at = nearest_in_time(&surge, |r| r.0, SURGE_REACH_TIME)
             .filter(|r| (r.0 - SURGE_REACH_TIME).abs() < 0.02);
         put("surge_left_reach_at_0.6s", "m", l, at.and_then(|r| r.1));
         put("surge_right_reach_at_0.6s", "m", l, at.and_then(|r| r.2));

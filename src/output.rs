@@ -2,7 +2,9 @@
 //! other tools read (CSV, JSON). Each flushes at every frame, so whatever a run had
 //! written stays readable if it stops early.
 
-use crate::analysis::{BottomSurge, EddySettings, EddyTracker, Engineering, paper_pairs};
+use crate::analysis::{
+    BottomSurge, EddySettings, EddyTracker, Engineering, nearest_in_time, paper_pairs,
+};
 use crate::schema::{Field, FieldValues, TextFormat};
 use crate::solver::StepStats;
 use crate::stream::{Consumer, Frame, Outcome, PressureSample, RunEnd, RunHeader};
@@ -669,12 +671,8 @@ pub struct NamedEddy {
 
 /// The named eddies of the tracked frame nearest `time`, if one lies within `tolerance`.
 fn named_eddies_at(tracker: &EddyTracker, time: f64, tolerance: f64) -> Vec<NamedEddy> {
-    let Some((k, frame)) = tracker
-        .frames()
-        .iter()
-        .enumerate()
+    let Some((k, frame)) = nearest_in_time(tracker.frames().iter().enumerate(), |f| f.1.time, time)
         .filter(|(_, f)| (f.time - time).abs() <= tolerance)
-        .min_by(|a, b| (a.1.time - time).abs().total_cmp(&(b.1.time - time).abs()))
     else {
         return Vec::new();
     };

@@ -3,7 +3,7 @@
 //! renders the video frames as they come, and draws Figs. 1, 2 and 4 at the end.
 
 use super::panel::{DrawOptions, frame_scene, snapshot_figure};
-use crate::analysis::{EddySettings, EddyTracker, VelocityGrid, write_eddies_csv};
+use crate::analysis::{EddySettings, EddyTracker, VelocityGrid, nearest_in_time, write_eddies_csv};
 use crate::plot::{Series, concentration_figure, write_series_csv};
 use crate::render::{Gpu, Renderer};
 use crate::stream::{Consumer, Frame, RunEnd, RunHeader};
@@ -138,12 +138,7 @@ impl FigureCollector {
             for &t in times {
                 // The frame nearest t, if one lies within half a frame interval of it.
                 let near = |f: &&Frame| (f.time - t).abs() <= 0.5 * frame_interval + 1e-9;
-                let Some(frame) = self
-                    .kept
-                    .iter()
-                    .filter(near)
-                    .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
-                else {
+                let Some(frame) = nearest_in_time(&self.kept, |f| f.time, t).filter(near) else {
                     continue;
                 };
                 let eddies = named

@@ -32,6 +32,18 @@ mod tracker;
 mod velocity_grid;
 
 pub(crate) use damped::least_squares_3;
+
+/// The item whose time is nearest `t` (the first of equals), `time` reading an item's time:
+/// a frame or a series' sample nearest a moment the paper or a table names.
+pub fn nearest_in_time<I>(
+    items: impl IntoIterator<Item = I>,
+    time: impl Fn(&I) -> f64,
+    t: f64,
+) -> Option<I> {
+    items
+        .into_iter()
+        .min_by(|a, b| (time(a) - t).abs().total_cmp(&(time(b) - t).abs()))
+}
 pub use damped::{DampedFit, fit_damped_oscillation};
 pub use deposit::{DEPOSIT_CONTACT_D0, DepositState, deposit, deposit_state};
 pub use eddies::{Eddy, EddyParams, EddySettings, Rotation, detect_eddies};

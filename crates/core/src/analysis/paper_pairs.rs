@@ -23,10 +23,8 @@ pub fn paper_pairs(tracker: &EddyTracker, axis: f64, d0: f64) -> PaperPairs {
         f.eddies.iter().find(|(n, _)| *n == name).map(|(_, e)| *e)
     }
     // The frame nearest 0.3 s, if the run has one within 0.01 s of it.
-    let a_pair = named
-        .iter()
+    let a_pair = super::nearest_in_time(&named, |f| f.time, 0.3)
         .filter(|f| (f.time - 0.3).abs() <= 0.01)
-        .min_by(|a, b| (a.time - 0.3).abs().total_cmp(&(b.time - 0.3).abs()))
         .and_then(|f| {
             let (a, a2) = (find(f, "A")?, find(f, "A'")?);
             let mirror = DVec2::new(2.0 * axis - a.centre.x, a.centre.y);

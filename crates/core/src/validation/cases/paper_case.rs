@@ -7,7 +7,7 @@
 //! [`crate::analysis::EddyTracker`]). The full run goes on to 1 s and reports whether the
 //! second pair B/B′ forms inside A/A′ between 0.6 and 0.8 s ([`paper_pairs`]).
 
-use crate::analysis::{EddySettings, EddyTracker, NamedFrame, paper_pairs};
+use crate::analysis::{EddySettings, EddyTracker, NamedFrame, nearest_in_time, paper_pairs};
 use crate::solver::Kind;
 use crate::stream::Frame;
 use crate::validation::{
@@ -110,12 +110,6 @@ fn solids(f: &Frame) -> impl Iterator<Item = DVec2> + '_ {
         .map(|i| f.pos[i])
 }
 
-fn nearest<T>(items: &[T], time: impl Fn(&T) -> f64, t: f64) -> Option<&T> {
-    items
-        .iter()
-        .min_by(|a, b| (time(a) - t).abs().total_cmp(&(time(b) - t).abs()))
-}
-
 fn eddy<'a>(f: &NamedFrame<'a>, name: &str) -> Option<&'a crate::analysis::Eddy> {
     f.eddies.iter().find(|(n, _)| *n == name).map(|(_, e)| *e)
 }
@@ -148,7 +142,7 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
 
     // Symmetry at the frame nearest 0.3 s.
     let t_a = paper.value("eddy_pair_a_s")?;
-    let f = nearest(frames, |f| f.time, t_a).unwrap();
+    let f = nearest_in_time(frames, |f| f.time, t_a).unwrap();
     let s: Vec<DVec2> = solids(f).collect();
     let cx = s.iter().map(|p| p.x).sum::<f64>() / s.len() as f64;
     let left: Vec<f64> = s
@@ -176,7 +170,7 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
         tracker.push(f.time, settings.detect(f, DVec2::new(width, height)));
     }
     let named = tracker.named();
-    let nf = nearest(&named, |f| f.time, t_a).unwrap();
+    let nf = nearest_in_time(&named, |f| f.time, t_a).unwrap();
     let (a, a2) = (eddy(nf, "A"), eddy(nf, "A'"));
     let (pair, mirror) = match (a, a2) {
         (Some(a), Some(a2)) => {

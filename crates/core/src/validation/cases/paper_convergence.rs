@@ -7,7 +7,7 @@
 //! ([`deposit_state`]). Each against the finer level's value: the coarse level is
 //! converged to 5 % when it is within 5 % of the fine one.
 
-use crate::analysis::{BottomSurge, deposit_state};
+use crate::analysis::{BottomSurge, deposit_state, nearest_in_time};
 use crate::scenario::Scenario;
 use crate::validation::{
     Case, CaseOutput, Criterion, Line, Options, Plot, Reference, Style, Tolerance, completed,
@@ -130,11 +130,8 @@ fn measure(sc: &Scenario, opts: &Options, label: &str, reach_at: f64) -> anyhow:
         surge.observe(f);
     }
     let record = surge.record();
-    let near = surge
-        .series
-        .iter()
-        .min_by(|a, b| (a.0 - reach_at).abs().total_cmp(&(b.0 - reach_at).abs()))
-        .filter(|p| (p.0 - reach_at).abs() < 0.02);
+    let near =
+        nearest_in_time(&surge.series, |p| p.0, reach_at).filter(|p| (p.0 - reach_at).abs() < 0.02);
     let last = run.frames.last().unwrap();
     let deposit = deposit_state(last, d0, width);
     let nan = f64::NAN;
