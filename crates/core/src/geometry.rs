@@ -1,6 +1,7 @@
 //! Neighbour search: an O(N) cell list (the one the solver uses) and an O(N²) reference
 //! beside it that the tests compare against (as splashsurf does).
 
+use crate::space::Vector;
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -49,7 +50,7 @@ impl NeighborList {
 const CHUNK: usize = 256;
 
 /// The O(N²) reference: every pair is tested. Slow and obviously correct.
-pub fn reference_search(pos: &[DVec2], re: f64) -> NeighborList {
+pub fn reference_search<V: Vector>(pos: &[V], re: f64) -> NeighborList {
     let re2 = re * re;
     let mut list = NeighborList {
         offsets: vec![0],
@@ -66,38 +67,40 @@ pub fn reference_search(pos: &[DVec2], re: f64) -> NeighborList {
     list
 }
 
-/// A uniform grid of square cells of side `re` over the particles' bounding box; the
-/// particles are bucketed with a counting sort, so that a search visits the 3×3 cells
+/// A uniform grid of square (cubic) cells of side `re` over the particles' bounding box;
+/// the particles are bucketed with a counting sort, so that a search visits the 3ᵈ cells
 /// around each particle only.
 #[derive(Default)]
-pub struct CellList {
-    origin: DVec2,
+pub struct CellList<V = DVec2> {
+    origin: V,
     cell: f64,
-    nx: usize,
-    ny: usize,
+    /// Cells along x, y and z (1 along z in 2-D).
+    n: [usize; 3],
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     /// Positions in cell order, so that a cell's particles are read from contiguous memory.
-    sorted_pos: Vec<DVec2>,
+    sorted_pos: Vec<V>,
     cell_of: Vec<u32>,
 }
 
-impl CellList {
-    fn rebuild(&mut self, pos: &[DVec2], re: f64) {
-        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+impl<V: Vector> CellList<V> {
+    fn rebuild(&mut self, pos: &[V], re: f64) {
+        let (mut lo, mut hi) = (V::splat(f64::INFINITY), V::splat(f64::NEG_INFINITY));
         for p in pos {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
         if pos.is_empty() {
-            lo = DVec2::ZERO;
-            hi = DVec2::ZERO;
+            lo = V::ZERO;
+            hi = V::ZERO;
         }
         self.origin = lo;
         self.cell = re;
-        self.nx = ((hi.x - lo.x) / re) as usize + 1;
-        self.ny = ((hi.y - lo.y) / re) as usize + 1;
-        let cells = self.nx * self.ny;
+        self.n = [1; 3];
+        for k in 0..V::DIM {
+            self.n[k] = ((hi.axis(k) - lo.axis(k)) / re) as usize + 1;
+        }
+        let cells = self.n[0] * self.n[1] * self.n[2];
         let mut cell_of = std::mem::take(&mut self.cell_of);
         cell_of.clear();
         cell_of.extend(pos.iter().map(|p| self.cell_index(*p) as u32));
@@ -122,37 +125,41 @@ impl CellList {
             .extend(self.sorted.iter().map(|&i| pos[i as usize]));
     }
 
+    /// The cell's (x, y, z) coordinates (z = 0 in 2-D).
     #[inline]
-    fn cell_coords(&self, p: DVec2) -> (usize, usize) {
-        let cx = (((p.x - self.origin.x) / self.cell) as usize).min(self.nx - 1);
-        let cy = (((p.y - self.origin.y) / self.cell) as usize).min(self.ny - 1);
-        (cx, cy)
+    fn cell_coords(&self, p: V) -> [usize; 3] {
+        let mut c = [0; 3];
+        for (k, c) in c.iter_mut().enumerate().take(V::DIM) {
+            *c = (((p.axis(k) - self.origin.axis(k)) / self.cell) as usize).min(self.n[k] - 1);
+        }
+        c
     }
 
+    /// Cells numbered x fastest, then y, then z.
     #[inline]
-    fn cell_index(&self, p: DVec2) -> usize {
-        let (cx, cy) = self.cell_coords(p);
-        cy * self.nx + cx
+    fn cell_index(&self, p: V) -> usize {
+        let [cx, cy, cz] = self.cell_coords(p);
+        (cz * self.n[1] + cy) * self.n[0] + cx
     }
 
     /// Rebuilds the grid for `pos` with cells of side `re` and returns the particles in
     /// cell order (row-major cells; within a cell in index order): the order the searches
     /// read them in.
-    pub fn ordered(&mut self, pos: &[DVec2], re: f64) -> &[u32] {
+    pub fn ordered(&mut self, pos: &[V], re: f64) -> &[u32] {
         self.rebuild(pos, re);
         &self.sorted
     }
 
     /// Rebuilds the grid for `pos` and writes the neighbours within `re` into `out`,
     /// in parallel. `pos` must be finite (the solver checks that first).
-    pub fn search(&mut self, pos: &[DVec2], re: f64, out: &mut NeighborList) {
+    pub fn search(&mut self, pos: &[V], re: f64, out: &mut NeighborList) {
         self.search_first(pos, re, pos.len(), out);
     }
 
     /// As [`CellList::search`], but lists the neighbours (among all of `pos`) of the first
     /// `count` particles only: the viscous step needs the fluid particles' lists and not
     /// the walls', which are a quarter of the paper's particles.
-    pub fn search_first(&mut self, pos: &[DVec2], re: f64, count: usize, out: &mut NeighborList) {
+    pub fn search_first(&mut self, pos: &[V], re: f64, count: usize, out: &mut NeighborList) {
         assert!(count <= pos.len());
         self.rebuild(pos, re);
         let re2 = re * re;
@@ -166,24 +173,30 @@ impl CellList {
                 for &i in chunk {
                     let start = found.len();
                     let pi = pos[i];
-                    let (cx, cy) = this.cell_coords(pi);
-                    let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(this.nx - 1));
-                    for y in cy.saturating_sub(1)..=(cy + 1).min(this.ny - 1) {
-                        // The three cells of a row are neighbours in cell order, so their
-                        // particles are one contiguous run.
-                        let (c0, c1) = (y * this.nx + x0, y * this.nx + x1);
-                        let range = this.cell_start[c0] as usize..this.cell_start[c1 + 1] as usize;
-                        let ids = &this.sorted[range.clone()];
-                        // Branch-free: every candidate is written, and the length moves on
-                        // only for a neighbour (a hit is a coin toss for the branch
-                        // predictor: about a third of the candidates are neighbours).
-                        let mut len = found.len();
-                        found.resize(len + ids.len(), 0);
-                        for (&j, &pj) in ids.iter().zip(&this.sorted_pos[range]) {
-                            found[len] = j;
-                            len += ((pj - pi).length_squared() <= re2 && j as usize != i) as usize;
+                    let [cx, cy, cz] = this.cell_coords(pi);
+                    let [nx, ny, nz] = this.n;
+                    let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+                    for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
+                        for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                            // The three cells of a row are neighbours in cell order, so
+                            // their particles are one contiguous run.
+                            let row = (z * ny + y) * nx;
+                            let (c0, c1) = (row + x0, row + x1);
+                            let range =
+                                this.cell_start[c0] as usize..this.cell_start[c1 + 1] as usize;
+                            let ids = &this.sorted[range.clone()];
+                            // Branch-free: every candidate is written, and the length moves
+                            // on only for a neighbour (a hit is a coin toss for the branch
+                            // predictor: about a third of the candidates are neighbours).
+                            let mut len = found.len();
+                            found.resize(len + ids.len(), 0);
+                            for (&j, &pj) in ids.iter().zip(&this.sorted_pos[range]) {
+                                found[len] = j;
+                                len +=
+                                    ((pj - pi).length_squared() <= re2 && j as usize != i) as usize;
+                            }
+                            found.truncate(len);
                         }
-                        found.truncate(len);
                     }
                     counts.push((found.len() - start) as u32);
                 }

@@ -30,17 +30,30 @@ pub struct LatticeConstants {
 impl LatticeConstants {
     /// Sums over the lattice points `(i d0, j d0)` within `re` of the origin.
     pub fn square_lattice(d0: f64, re: f64) -> Self {
+        Self::lattice(2, d0, re)
+    }
+
+    /// Sums over the points of the square (`dim` = 2) or cubic (3) lattice of spacing d0
+    /// within `re` of the origin.
+    pub fn lattice(dim: usize, d0: f64, re: f64) -> Self {
+        assert!(
+            dim == 2 || dim == 3,
+            "a lattice in 2 or 3 dimensions, not {dim}"
+        );
         let reach = (re / d0).ceil() as i64 + 1;
+        let depth = if dim == 3 { reach } else { 0 };
         let (mut n0, mut w_r2) = (0.0, 0.0);
         for i in -reach..=reach {
             for j in -reach..=reach {
-                if i == 0 && j == 0 {
-                    continue;
+                for k in -depth..=depth {
+                    if i == 0 && j == 0 && k == 0 {
+                        continue;
+                    }
+                    let r = d0 * ((i * i + j * j + k * k) as f64).sqrt();
+                    let w = weight(r, re);
+                    n0 += w;
+                    w_r2 += w * r * r;
                 }
-                let r = d0 * ((i * i + j * j) as f64).sqrt();
-                let w = weight(r, re);
-                n0 += w;
-                w_r2 += w * r * r;
             }
         }
         Self {
@@ -65,6 +78,7 @@ pub struct KernelSet {
 }
 
 impl KernelSet {
+    /// The constants in 2-D.
     pub fn new(
         d0: f64,
         re_number_density: f64,
@@ -72,11 +86,18 @@ impl KernelSet {
         re_viscous: f64,
         re_ppe: f64,
     ) -> Self {
+        Self::in_dimensions(2, d0, [re_number_density, re_gradient, re_viscous, re_ppe])
+    }
+
+    /// The constants in `dim` dimensions for the radii (in d0) of the number density,
+    /// the gradient, the viscous term and the PPE, in that order.
+    pub fn in_dimensions(dim: usize, d0: f64, re: [f64; 4]) -> Self {
+        let at = |re: f64| LatticeConstants::lattice(dim, d0, re * d0);
         Self {
-            number_density: LatticeConstants::square_lattice(d0, re_number_density * d0),
-            gradient: LatticeConstants::square_lattice(d0, re_gradient * d0),
-            viscous: LatticeConstants::square_lattice(d0, re_viscous * d0),
-            ppe: LatticeConstants::square_lattice(d0, re_ppe * d0),
+            number_density: at(re[0]),
+            gradient: at(re[1]),
+            viscous: at(re[2]),
+            ppe: at(re[3]),
         }
     }
 

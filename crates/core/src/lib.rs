@@ -3,6 +3,7 @@
 //!
 //! - [`kernel`], [`operators`], [`mixture`]: the MPS weight function, the particle
 //!   interaction models and the mixture's concentration and viscosity.
+//! - [`space`]: the 2-D or 3-D vector every model above is written over.
 //! - [`geometry`]: neighbour search (cell list, and the O(N²) reference beside it).
 //! - [`linalg`]: the PCG with its preconditioners for the pressure Poisson equation.
 //! - [`solver`]: the state and one time step, stage by stage; [`pipeline`]: the stages'
@@ -26,6 +27,7 @@ pub mod scenario;
 pub mod schema;
 pub mod simulation;
 pub mod solver;
+pub mod space;
 pub mod stream;
 pub mod validation;
 

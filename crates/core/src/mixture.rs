@@ -66,5 +66,8 @@ pub fn concentration_and_viscous_laplacian(
         }
     }
     let c = if all > 0.0 { solid / all } else { own };
-    (c, 2.0 * crate::operators::DIM / (k.lambda0 * k.n0) * sum)
+    (
+        c,
+        2.0 * crate::operators::dim::<glam::DVec2>() / (k.lambda0 * k.n0) * sum,
+    )
 }

@@ -5,14 +5,22 @@
 //! particles a model must not see (dummy walls in the pressure terms, say).
 
 use crate::kernel::{LatticeConstants, weight};
-use glam::DVec2;
+use crate::space::Vector;
 
-/// Space dimensions D0.
-pub const DIM: f64 = 2.0;
+/// Space dimensions D0 of `V`.
+#[inline]
+pub fn dim<V: Vector>() -> f64 {
+    V::DIM as f64
+}
 
 /// n_i = Σ_{j≠i} w(|r_ij|) over the neighbours within `k.re`.
 #[inline]
-pub fn number_density(i: usize, neighbors: &[u32], pos: &[DVec2], k: &LatticeConstants) -> f64 {
+pub fn number_density<V: Vector>(
+    i: usize,
+    neighbors: &[u32],
+    pos: &[V],
+    k: &LatticeConstants,
+) -> f64 {
     let pi = pos[i];
     neighbors
         .iter()
@@ -22,10 +30,10 @@ pub fn number_density(i: usize, neighbors: &[u32], pos: &[DVec2], k: &LatticeCon
 
 /// ⟨∇²φ⟩_i = (2 D0 / (λ0 n0)) Σ_j (φ_j − φ_i) w(|r_ij|) for a scalar field.
 #[inline]
-pub fn laplacian_scalar(
+pub fn laplacian_scalar<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     phi: &[f64],
     k: &LatticeConstants,
 ) -> f64 {
@@ -37,25 +45,25 @@ pub fn laplacian_scalar(
             (phi[j] - phi[i]) * weight((pos[j] - pi).length(), k.re)
         })
         .sum();
-    2.0 * DIM / (k.lambda0 * k.n0) * sum
+    sum * (2.0 * dim::<V>() / (k.lambda0 * k.n0))
 }
 
 /// The same Laplacian for a vector field (the viscous term).
 #[inline]
-pub fn laplacian_vector(
+pub fn laplacian_vector<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
-    u: &[DVec2],
+    pos: &[V],
+    u: &[V],
     k: &LatticeConstants,
-) -> DVec2 {
+) -> V {
     let pi = pos[i];
-    let mut sum = DVec2::ZERO;
+    let mut sum = V::ZERO;
     for &j in neighbors {
         let j = j as usize;
         sum += (u[j] - u[i]) * weight((pos[j] - pi).length(), k.re);
     }
-    2.0 * DIM / (k.lambda0 * k.n0) * sum
+    sum * (2.0 * dim::<V>() / (k.lambda0 * k.n0))
 }
 
 /// ⟨∇p⟩_i = (D0 / n0) Σ_j (p_j − p_ref) r_ij / |r_ij|² w(|r_ij|).
@@ -63,16 +71,16 @@ pub fn laplacian_vector(
 /// `p_ref = p_i` is the plain model (14); the solver passes p̂_i = min_j p_j
 /// (Koshizuka & Oka 1996), which keeps every inter-particle force repulsive.
 #[inline]
-pub fn gradient(
+pub fn gradient<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     p: &[f64],
     p_ref: f64,
     k: &LatticeConstants,
-) -> DVec2 {
+) -> V {
     let pi = pos[i];
-    let mut sum = DVec2::ZERO;
+    let mut sum = V::ZERO;
     for &j in neighbors {
         let j = j as usize;
         let rij = pos[j] - pi;
@@ -82,7 +90,7 @@ pub fn gradient(
             sum += rij * ((p[j] - p_ref) * w / r2);
         }
     }
-    DIM / k.n0 * sum
+    sum * (dim::<V>() / k.n0)
 }
 
 /// The gradient with Khayyer & Gotoh's (2011) corrective matrix:
@@ -91,17 +99,17 @@ pub fn gradient(
 /// the neighbourhood is too one-sided for C_i to be well conditioned (a lone particle, a
 /// splash), it falls back to the lattice's C = D0 I, the plain model.
 #[inline]
-pub fn corrected_gradient(
+pub fn corrected_gradient<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     p: &[f64],
     k: &LatticeConstants,
     keep: impl Fn(usize) -> bool,
-) -> DVec2 {
+) -> V {
     let pi = pos[i];
-    let mut sum = DVec2::ZERO;
-    let (mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0);
+    let mut sum = V::ZERO;
+    let mut m = V::Symmetric::default();
     for &j in neighbors {
         let j = j as usize;
         if !keep(j) {
@@ -113,26 +121,17 @@ pub fn corrected_gradient(
         if w > 0.0 {
             sum += rij * ((p[j] - p[i]) * w / r2);
             let ww = w / r2;
-            mxx += ww * rij.x * rij.x;
-            mxy += ww * rij.x * rij.y;
-            myy += ww * rij.y * rij.y;
+            V::add_outer(&mut m, rij, ww);
         }
     }
-    corrective_matrix_times(sum, [mxx, mxy, myy], k)
+    corrective_matrix_times(sum, m, k)
 }
 
-/// C_i (1/n0) `sum` for C_i = [(1/n0) M]⁻¹, M = Σ w r ⊗ r / r² given as [xx, xy, yy];
-/// where C_i is ill-conditioned, the lattice's C = D0 I (the plain model).
+/// C_i (1/n0) `sum` for C_i = [(1/n0) M]⁻¹, M = Σ w r ⊗ r / r²; where C_i is
+/// ill-conditioned, the lattice's C = D0 I (the plain model).
 #[inline]
-fn corrective_matrix_times(sum: DVec2, m: [f64; 3], k: &LatticeConstants) -> DVec2 {
-    let (mxx, mxy, myy) = (m[0] / k.n0, m[1] / k.n0, m[2] / k.n0);
-    let det = mxx * myy - mxy * mxy;
-    // On the lattice M = I/D0, det = 1/D0²; below a quarter of that, do not invert.
-    if det < 0.25 / (DIM * DIM) {
-        return DIM / k.n0 * sum;
-    }
-    let s = sum / k.n0;
-    DVec2::new(myy * s.x - mxy * s.y, -mxy * s.x + mxx * s.y) / det
+fn corrective_matrix_times<V: Vector>(sum: V, m: V::Symmetric, k: &LatticeConstants) -> V {
+    V::corrective_solve(m, sum, k.n0).unwrap_or_else(|| sum * (dim::<V>() / k.n0))
 }
 
 /// (14) with p̂_i over the dynamic pressure: p̂_i = min(p_i, min_j (p_j − ρ_i g·r_ij)) over
@@ -142,19 +141,19 @@ fn corrective_matrix_times(sum: DVec2, m: [f64; 3], k: &LatticeConstants) -> DVe
 /// scales the repulsion (1: the full one, `stabilization.pressure_repulsion`).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn min_dynamic_gradient(
+pub fn min_dynamic_gradient<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     p: &[f64],
-    rho_g: DVec2,
+    rho_g: V,
     repulsion: f64,
     k: &LatticeConstants,
     keep: impl Fn(usize) -> bool,
-    extra: Option<(DVec2, f64)>,
-) -> DVec2 {
+    extra: Option<(V, f64)>,
+) -> V {
     let (plain, spread, p_hat) = dynamic_sums(i, neighbors, pos, p, rho_g, k, keep, extra);
-    DIM / k.n0 * (plain + repulsion * (p[i] - p_hat) * spread)
+    (plain + spread * (repulsion * (p[i] - p_hat))) * (dim::<V>() / k.n0)
 }
 
 /// The same repulsion on the dynamic pressure, with the difference part corrected by
@@ -166,23 +165,23 @@ pub fn min_dynamic_gradient(
 /// scales the repulsion.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn corrected_min_dynamic_gradient(
+pub fn corrected_min_dynamic_gradient<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     p: &[f64],
-    rho_g: DVec2,
+    rho_g: V,
     repulsion: f64,
     k: &LatticeConstants,
     keep: impl Fn(usize) -> bool,
-    extra: Option<(DVec2, f64)>,
-) -> DVec2 {
+    extra: Option<(V, f64)>,
+) -> V {
     // One pass over the neighbours for the corrected difference, the repulsion and p̂
     // (the same sums, in the same order, as [`corrected_gradient`] and `dynamic_sums`);
     // `extra` (a space potential particle's position and pressure) comes last.
     let pi = pos[i];
-    let (mut sum, mut spread) = (DVec2::ZERO, DVec2::ZERO);
-    let (mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0);
+    let (mut sum, mut spread) = (V::ZERO, V::ZERO);
+    let mut m = V::Symmetric::default();
     let mut p_hat = p[i];
     let others = kept_with_extra(neighbors, pos, p, keep, extra);
     for (xj, pj) in others {
@@ -192,27 +191,24 @@ pub fn corrected_min_dynamic_gradient(
         if w > 0.0 {
             sum += rij * ((pj - p[i]) * w / r2);
             let ww = w / r2;
-            mxx += ww * rij.x * rij.x;
-            mxy += ww * rij.x * rij.y;
-            myy += ww * rij.y * rij.y;
+            V::add_outer(&mut m, rij, ww);
             spread += rij * ww;
             p_hat = p_hat.min(pj - rho_g.dot(rij));
         }
     }
-    corrective_matrix_times(sum, [mxx, mxy, myy], k)
-        + DIM / k.n0 * (repulsion * (p[i] - p_hat)) * spread
+    corrective_matrix_times(sum, m, k) + spread * (dim::<V>() / k.n0 * (repulsion * (p[i] - p_hat)))
 }
 
 /// (r_j, p_j) of the neighbours `keep` admits, in their order, then `extra` (a space
 /// potential particle's position and pressure), if any.
 #[inline]
-fn kept_with_extra<'a>(
+fn kept_with_extra<'a, V: Vector>(
     neighbors: &'a [u32],
-    pos: &'a [DVec2],
+    pos: &'a [V],
     p: &'a [f64],
     keep: impl Fn(usize) -> bool + 'a,
-    extra: Option<(DVec2, f64)>,
-) -> impl Iterator<Item = (DVec2, f64)> + 'a {
+    extra: Option<(V, f64)>,
+) -> impl Iterator<Item = (V, f64)> + 'a {
     neighbors
         .iter()
         .map(|&j| j as usize)
@@ -224,18 +220,18 @@ fn kept_with_extra<'a>(
 /// Σ (p_j − p_i) r_ij w/r², Σ r_ij w/r² and p̂_i = min(p_i, min_j (p_j − ρ_i g·r_ij)).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-fn dynamic_sums(
+fn dynamic_sums<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     p: &[f64],
-    rho_g: DVec2,
+    rho_g: V,
     k: &LatticeConstants,
     keep: impl Fn(usize) -> bool,
-    extra: Option<(DVec2, f64)>,
-) -> (DVec2, DVec2, f64) {
+    extra: Option<(V, f64)>,
+) -> (V, V, f64) {
     let pi = p[i];
-    let (mut plain, mut spread) = (DVec2::ZERO, DVec2::ZERO);
+    let (mut plain, mut spread) = (V::ZERO, V::ZERO);
     let mut p_hat = pi;
     let others = kept_with_extra(neighbors, pos, p, keep, extra);
     for (xj, pj) in others {
@@ -253,11 +249,11 @@ fn dynamic_sums(
 
 /// ⟨∇·u⟩_i = (D0 / n0) Σ_j (u_j − u_i)·r_ij / |r_ij|² w(|r_ij|).
 #[inline]
-pub fn divergence(
+pub fn divergence<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
-    u: &[DVec2],
+    pos: &[V],
+    u: &[V],
     k: &LatticeConstants,
 ) -> f64 {
     let pi = pos[i];
@@ -271,5 +267,5 @@ pub fn divergence(
             sum += (u[j] - u[i]).dot(rij) * w / r2;
         }
     }
-    DIM / k.n0 * sum
+    dim::<V>() / k.n0 * sum
 }

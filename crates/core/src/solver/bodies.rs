@@ -425,7 +425,7 @@ pub(super) fn viscous_forces(
 ) -> Vec<(DVec2, f64)> {
     use rayon::prelude::*;
     let ratio = p.density_solid / p.density_liquid;
-    let scale = 2.0 * crate::operators::DIM / (k.lambda0 * k.n0);
+    let scale = 2.0 * crate::operators::dim::<DVec2>() / (k.lambda0 * k.n0);
     let cell = p.d0 * p.d0;
     let centres: Vec<DVec2> = specs
         .iter()

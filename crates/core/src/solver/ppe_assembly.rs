@@ -4,7 +4,7 @@
 use super::{FreeSurfacePressure, Kind, NONE, Particles, PpeDensity, PpeSystem, StepContext};
 use crate::geometry::NeighborList;
 use crate::kernel::weight;
-use crate::operators::{self, DIM};
+use crate::operators;
 use glam::DVec2;
 use nalgebra_sparse::CsrMatrix;
 use rayon::prelude::*;
@@ -37,7 +37,7 @@ pub(super) fn assemble(
         nb,
         pos,
         vel,
-        coef: 2.0 * DIM / (k.ppe.lambda0 * k.ppe.n0),
+        coef: 2.0 * operators::dim::<DVec2>() / (k.ppe.lambda0 * k.ppe.n0),
     };
     // One row per unknown; built in parallel per fixed chunk, joined in order.
     let built: Vec<RowChunk> = row_ids

@@ -1,0 +1,236 @@
+//! The space the particles live in: 2-D (`DVec2`) or 3-D (`DVec3`), y up in both.
+//!
+//! The kernels, the neighbour search and the particle-interaction models are written once
+//! over [`Vector`], and the dimension enters only where the paper's formulas name it
+//! (D0 in (14) and (16), the lattice n0 and λ0 are summed over), in the cell list's
+//! 3ᴰ cells and in the corrective matrix's d × d inverse. The 2-D implementation does
+//! its arithmetic in the same order as the solver's 2-D code always did, so 2-D results
+//! stay bit for bit what they were.
+
+use glam::{DVec2, DVec3};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A position or velocity in the solver's space.
+pub trait Vector:
+    Copy
+    + Debug
+    + Default
+    + PartialEq
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Neg<Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign<f64>
+    + DivAssign<f64>
+    + Serialize
+    + DeserializeOwned
+{
+    /// The number of space dimensions, D0 of (14) and (16).
+    const DIM: usize;
+    const ZERO: Self;
+    /// The symmetric d × d matrix Σ w r ⊗ r / r² of the corrective matrix, packed.
+    type Symmetric: Copy + Debug + Default;
+
+    fn splat(v: f64) -> Self;
+    /// The vector whose k-th component is `f(k)`.
+    fn from_axes(f: impl FnMut(usize) -> f64) -> Self;
+    /// The k-th component (0 = x, 1 = y: up, 2 = z).
+    fn axis(self, k: usize) -> f64;
+    fn dot(self, other: Self) -> f64;
+    fn length_squared(self) -> f64;
+    fn length(self) -> f64;
+    fn min(self, other: Self) -> Self;
+    fn max(self, other: Self) -> Self;
+    fn is_finite(self) -> bool;
+    /// `m += w r ⊗ r`, for the corrective matrix.
+    fn add_outer(m: &mut Self::Symmetric, r: Self, w: f64);
+    /// `m / n0` inverted times `s / n0`, or `None` where det(m / n0) is below a quarter of
+    /// its lattice value 1/D0ᵈ (a one-sided neighbourhood: the caller falls back on the
+    /// lattice's C = D0 I).
+    fn corrective_solve(m: Self::Symmetric, s: Self, n0: f64) -> Option<Self>;
+}
+
+impl Vector for DVec2 {
+    const DIM: usize = 2;
+    const ZERO: Self = DVec2::ZERO;
+    /// [xx, xy, yy].
+    type Symmetric = [f64; 3];
+
+    #[inline]
+    fn splat(v: f64) -> Self {
+        DVec2::splat(v)
+    }
+    #[inline]
+    fn from_axes(mut f: impl FnMut(usize) -> f64) -> Self {
+        DVec2::new(f(0), f(1))
+    }
+    #[inline]
+    fn axis(self, k: usize) -> f64 {
+        self[k]
+    }
+    #[inline]
+    fn dot(self, other: Self) -> f64 {
+        DVec2::dot(self, other)
+    }
+    #[inline]
+    fn length_squared(self) -> f64 {
+        DVec2::length_squared(self)
+    }
+    #[inline]
+    fn length(self) -> f64 {
+        DVec2::length(self)
+    }
+    #[inline]
+    fn min(self, other: Self) -> Self {
+        DVec2::min(self, other)
+    }
+    #[inline]
+    fn max(self, other: Self) -> Self {
+        DVec2::max(self, other)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        DVec2::is_finite(self)
+    }
+    #[inline]
+    fn add_outer(m: &mut [f64; 3], r: Self, w: f64) {
+        m[0] += w * r.x * r.x;
+        m[1] += w * r.x * r.y;
+        m[2] += w * r.y * r.y;
+    }
+    #[inline]
+    fn corrective_solve(m: [f64; 3], sum: Self, n0: f64) -> Option<Self> {
+        let (mxx, mxy, myy) = (m[0] / n0, m[1] / n0, m[2] / n0);
+        let det = mxx * myy - mxy * mxy;
+        // On the lattice M = I/D0, det = 1/D0²; below a quarter of that, do not invert.
+        if det < 0.25 / (2.0 * 2.0) {
+            return None;
+        }
+        let s = sum / n0;
+        Some(DVec2::new(myy * s.x - mxy * s.y, -mxy * s.x + mxx * s.y) / det)
+    }
+}
+
+impl Vector for DVec3 {
+    const DIM: usize = 3;
+    const ZERO: Self = DVec3::ZERO;
+    /// [xx, xy, xz, yy, yz, zz].
+    type Symmetric = [f64; 6];
+
+    #[inline]
+    fn splat(v: f64) -> Self {
+        DVec3::splat(v)
+    }
+    #[inline]
+    fn from_axes(mut f: impl FnMut(usize) -> f64) -> Self {
+        DVec3::new(f(0), f(1), f(2))
+    }
+    #[inline]
+    fn axis(self, k: usize) -> f64 {
+        self[k]
+    }
+    #[inline]
+    fn dot(self, other: Self) -> f64 {
+        DVec3::dot(self, other)
+    }
+    #[inline]
+    fn length_squared(self) -> f64 {
+        DVec3::length_squared(self)
+    }
+    #[inline]
+    fn length(self) -> f64 {
+        DVec3::length(self)
+    }
+    #[inline]
+    fn min(self, other: Self) -> Self {
+        DVec3::min(self, other)
+    }
+    #[inline]
+    fn max(self, other: Self) -> Self {
+        DVec3::max(self, other)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        DVec3::is_finite(self)
+    }
+    #[inline]
+    fn add_outer(m: &mut [f64; 6], r: Self, w: f64) {
+        m[0] += w * r.x * r.x;
+        m[1] += w * r.x * r.y;
+        m[2] += w * r.x * r.z;
+        m[3] += w * r.y * r.y;
+        m[4] += w * r.y * r.z;
+        m[5] += w * r.z * r.z;
+    }
+    #[inline]
+    fn corrective_solve(m: [f64; 6], sum: Self, n0: f64) -> Option<Self> {
+        let [xx, xy, xz, yy, yz, zz] = m.map(|v| v / n0);
+        // Cofactors of the symmetric matrix: its inverse is their matrix over det.
+        let (cxx, cxy, cxz) = (yy * zz - yz * yz, xz * yz - xy * zz, xy * yz - xz * yy);
+        let det = xx * cxx + xy * cxy + xz * cxz;
+        // On the lattice M = I/D0, det = 1/D0³; below a quarter of that, do not invert.
+        if det < 0.25 / (3.0 * 3.0 * 3.0) {
+            return None;
+        }
+        let (cyy, cyz, czz) = (xx * zz - xz * xz, xy * xz - xx * yz, xx * yy - xy * xy);
+        let s = sum / n0;
+        Some(
+            DVec3::new(
+                cxx * s.x + cxy * s.y + cxz * s.z,
+                cxy * s.x + cyy * s.y + cyz * s.z,
+                cxz * s.x + cyz * s.y + czz * s.z,
+            ) / det,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 3-D corrective solve inverts a symmetric matrix: M (M⁻¹ s) = s.
+    #[test]
+    fn corrective_solve_3d_inverts() {
+        let r = [
+            DVec3::new(1.0, 0.2, -0.3),
+            DVec3::new(-0.4, 1.1, 0.5),
+            DVec3::new(0.3, -0.6, 0.9),
+            DVec3::new(0.7, 0.7, 0.1),
+        ];
+        let mut m = [0.0; 6];
+        for (k, &v) in r.iter().enumerate() {
+            DVec3::add_outer(&mut m, v, 1.0 + k as f64 * 0.3);
+        }
+        let s = DVec3::new(0.3, -1.2, 2.0);
+        let x = DVec3::corrective_solve(m, s, 1.0).unwrap();
+        let full = glam::DMat3::from_cols(
+            DVec3::new(m[0], m[1], m[2]),
+            DVec3::new(m[1], m[3], m[4]),
+            DVec3::new(m[2], m[4], m[5]),
+        );
+        // 1e-12: a few roundings of O(1) numbers.
+        assert!((full * x - s).length() < 1e-12, "{:?}", full * x - s);
+    }
+
+    /// A neighbourhood on one side of a plane (rank-deficient M) is refused.
+    #[test]
+    fn corrective_solve_refuses_a_flat_neighbourhood() {
+        let mut m = [0.0; 6];
+        for v in [DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)] {
+            DVec3::add_outer(&mut m, v, 1.0);
+        }
+        assert!(DVec3::corrective_solve(m, DVec3::ONE, 1.0).is_none());
+        let mut m2 = [0.0; 3];
+        DVec2::add_outer(&mut m2, DVec2::X, 1.0);
+        assert!(DVec2::corrective_solve(m2, DVec2::ONE, 1.0).is_none());
+    }
+}
