@@ -2,16 +2,16 @@
 //! and the mixture viscosity (20)–(23) after Owen (1969) and Choi & Chung (1983).
 
 use crate::kernel::weight;
-use glam::DVec2;
+use crate::space::Vector;
 
 /// c = Σ_j δ_sj w(|r_j − x|) / Σ_j w(|r_j − x|) over the liquid and solid particles `j`
 /// within `re` of the point `x`; `is_solid(j)` is δ_sj, and `None` leaves `j` out (walls are
 /// neither phase). Returns `None` where no particle of either phase is in reach.
 #[inline]
-pub fn concentration_at(
-    x: DVec2,
+pub fn concentration_at<V: Vector>(
+    x: V,
     candidates: impl Iterator<Item = usize>,
-    pos: &[DVec2],
+    pos: &[V],
     phase_of: impl Fn(usize) -> Option<bool>,
     re: f64,
 ) -> Option<f64> {
@@ -42,18 +42,18 @@ pub fn mixture_viscosity(nu: f64, density_ratio: f64, c: f64) -> f64 {
 /// concentration.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-pub fn concentration_and_viscous_laplacian(
+pub fn concentration_and_viscous_laplacian<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
-    vel: &[DVec2],
+    pos: &[V],
+    vel: &[V],
     phase_of: impl Fn(usize) -> Option<bool>,
     own: f64,
     k: &crate::kernel::LatticeConstants,
-) -> (f64, DVec2) {
+) -> (f64, V) {
     let (pi, ui) = (pos[i], vel[i]);
     let (mut solid, mut all) = (0.0, 0.0);
-    let mut sum = DVec2::ZERO;
+    let mut sum = V::ZERO;
     for &j in neighbors {
         let j = j as usize;
         let w = weight((pos[j] - pi).length(), k.re);
@@ -68,6 +68,6 @@ pub fn concentration_and_viscous_laplacian(
     let c = if all > 0.0 { solid / all } else { own };
     (
         c,
-        2.0 * crate::operators::dim::<glam::DVec2>() / (k.lambda0 * k.n0) * sum,
+        sum * (2.0 * crate::operators::dim::<V>() / (k.lambda0 * k.n0)),
     )
 }

@@ -51,6 +51,27 @@ pub trait Vector:
     fn min(self, other: Self) -> Self;
     fn max(self, other: Self) -> Self;
     fn is_finite(self) -> bool;
+    fn normalize(self) -> Self;
+    fn normalize_or_zero(self) -> Self;
+    /// x, the first horizontal component.
+    #[inline]
+    fn x(self) -> f64 {
+        self.axis(0)
+    }
+    /// y, the height.
+    #[inline]
+    fn y(self) -> f64 {
+        self.axis(1)
+    }
+    fn set_axis(&mut self, k: usize, v: f64);
+    /// The vector turned by `angle` (rad, anticlockwise) about the z axis: in 2-D the
+    /// plane's rotation, in 3-D its (x, y) turned and z kept (bodies turn about z only).
+    fn rotated_about_z(self, angle: f64) -> Self;
+    /// ω ẑ × `self`: the velocity of a point at `self` from the centre of a rotation at ω
+    /// about z.
+    fn z_cross(self, omega: f64) -> Self;
+    /// (`self` × `f`)·ẑ: the torque about z of the force `f` acting at `self`.
+    fn torque_z(self, f: Self) -> f64;
     /// `m += w r ⊗ r`, for the corrective matrix.
     fn add_outer(m: &mut Self::Symmetric, r: Self, w: f64);
     /// `m / n0` inverted times `s / n0`, or `None` where det(m / n0) is below a quarter of
@@ -100,6 +121,30 @@ impl Vector for DVec2 {
     #[inline]
     fn is_finite(self) -> bool {
         DVec2::is_finite(self)
+    }
+    #[inline]
+    fn normalize(self) -> Self {
+        DVec2::normalize(self)
+    }
+    #[inline]
+    fn normalize_or_zero(self) -> Self {
+        DVec2::normalize_or_zero(self)
+    }
+    #[inline]
+    fn set_axis(&mut self, k: usize, v: f64) {
+        self[k] = v;
+    }
+    #[inline]
+    fn rotated_about_z(self, angle: f64) -> Self {
+        DVec2::from_angle(angle).rotate(self)
+    }
+    #[inline]
+    fn z_cross(self, omega: f64) -> Self {
+        omega * self.perp()
+    }
+    #[inline]
+    fn torque_z(self, f: Self) -> f64 {
+        self.perp_dot(f)
     }
     #[inline]
     fn add_outer(m: &mut [f64; 3], r: Self, w: f64) {
@@ -163,6 +208,30 @@ impl Vector for DVec3 {
         DVec3::is_finite(self)
     }
     #[inline]
+    fn normalize(self) -> Self {
+        DVec3::normalize(self)
+    }
+    #[inline]
+    fn normalize_or_zero(self) -> Self {
+        DVec3::normalize_or_zero(self)
+    }
+    #[inline]
+    fn set_axis(&mut self, k: usize, v: f64) {
+        self[k] = v;
+    }
+    #[inline]
+    fn rotated_about_z(self, angle: f64) -> Self {
+        self.truncate().rotated_about_z(angle).extend(self.z)
+    }
+    #[inline]
+    fn z_cross(self, omega: f64) -> Self {
+        self.truncate().z_cross(omega).extend(0.0)
+    }
+    #[inline]
+    fn torque_z(self, f: Self) -> f64 {
+        self.truncate().torque_z(f.truncate())
+    }
+    #[inline]
     fn add_outer(m: &mut [f64; 6], r: Self, w: f64) {
         m[0] += w * r.x * r.x;
         m[1] += w * r.x * r.y;
@@ -219,6 +288,20 @@ mod tests {
         );
         // 1e-12: a few roundings of O(1) numbers.
         assert!((full * x - s).length() < 1e-12, "{:?}", full * x - s);
+    }
+
+    /// Turning about z: a quarter turn takes x to y in both dimensions and keeps z; the
+    /// torque of a unit y force at unit x is 1; ω ẑ × x̂ = ω ŷ.
+    #[test]
+    fn rotation_and_torque_about_z() {
+        let q = std::f64::consts::FRAC_PI_2;
+        assert!((DVec2::X.rotated_about_z(q) - DVec2::Y).length() < 1e-15);
+        let v = DVec3::new(1.0, 0.0, 0.7).rotated_about_z(q);
+        assert!((v - DVec3::new(0.0, 1.0, 0.7)).length() < 1e-15);
+        assert_eq!(DVec3::X.torque_z(DVec3::Y), 1.0);
+        assert_eq!(DVec2::X.torque_z(DVec2::Y), 1.0);
+        assert_eq!(DVec3::X.z_cross(2.0), DVec3::new(0.0, 2.0, 0.0));
+        assert_eq!(DVec2::X.z_cross(2.0), DVec2::new(0.0, 2.0));
     }
 
     /// A neighbourhood on one side of a plane (rank-deficient M) is refused.

@@ -780,7 +780,7 @@ impl Scenario {
                 }
             }
         }
-        let d = crate::solver::bodies::interpolate(table, self.time.start);
+        let d: glam::DVec2 = crate::solver::bodies::interpolate(table, self.time.start);
         if d != DVec2::ZERO {
             return Err(bad(
                 &f,

@@ -17,6 +17,7 @@
 //! their place at t + Δt.
 
 use super::{Kind, Particles};
+use crate::space::Vector;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -26,12 +27,13 @@ pub const NO_BODY: u32 = u32::MAX;
 /// What a body is: its name, its reference point and how it moves. Fixed for a run (part
 /// of the [`super::Params`]); what changes is in [`BodyState`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BodySpec {
+#[serde(bound(deserialize = "V: Vector"))]
+pub struct BodySpec<V = DVec2> {
     pub name: String,
     /// The body's reference point at rest (m): its centre of mass for a free body, about
     /// which it rolls; for a prescribed one its pivot, about which its rotation table
     /// turns it, or the blocks' centroid when it has none.
-    pub centre: DVec2,
+    pub centre: V,
     pub motion: BodyMotion,
     /// The time (s) at which the body leaves: its particles are removed (a gate that
     /// opens); `None`: it stays.
@@ -88,22 +90,23 @@ pub enum FreeMotion {
 
 /// What evolves of one body; part of the [`super::State`], so checkpoints keep it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct BodyState {
+#[serde(bound(deserialize = "V: Vector"))]
+pub struct BodyState<V = DVec2> {
     /// Displacement of the reference point from its place in the scenario (m).
-    pub displacement: DVec2,
+    pub displacement: V,
     /// Velocity of the reference point (m/s): for a prescribed body the mean over the last step.
-    pub velocity: DVec2,
+    pub velocity: V,
     /// Rotation from the scenario's orientation (rad, anticlockwise).
     pub angle: f64,
     pub angular_velocity: f64,
     /// The fluid's pressure force on the body (N/m) and its torque about the reference
     /// point (N m/m) in the last step, at the predicted positions r*.
-    pub force: DVec2,
+    pub force: V,
     pub torque: f64,
     /// The fluid's viscous force on the body (N/m) and its torque about the reference
     /// point (N m/m) in the last step ([`viscous_forces`]); a free body moves under both.
     #[serde(default)]
-    pub viscous_force: DVec2,
+    pub viscous_force: V,
     #[serde(default)]
     pub viscous_torque: f64,
     /// The body has left ([`BodySpec::leave_at`]): it has no particles any more.
@@ -113,13 +116,13 @@ pub struct BodyState {
     /// mass of a free body reads ([`BodyMotion::Free`]), and the extrapolated wall
     /// pressures of the next step ([`Predicted::acceleration`]).
     #[serde(default)]
-    pub acceleration: DVec2,
+    pub acceleration: V,
     /// The angular acceleration in the last step (rad/s²).
     #[serde(default)]
     pub angular_acceleration: f64,
 }
 
-impl BodySpec {
+impl<V: Vector> BodySpec<V> {
     /// Whether the body ever moves: it translates or it turns.
     pub fn moves(&self) -> bool {
         self.translates() || self.turns()
@@ -159,7 +162,7 @@ impl BodySpec {
 
     /// The prescribed displacement at time `t` ([`BodyMotion::Prescribed`]), or `None` for
     /// a free body.
-    pub fn prescribed_displacement(&self, t: f64) -> Option<DVec2> {
+    pub fn prescribed_displacement(&self, t: f64) -> Option<V> {
         match &self.motion {
             BodyMotion::Prescribed { table, .. } => Some(interpolate(table, t)),
             BodyMotion::Free { .. } => None,
@@ -177,9 +180,12 @@ pub fn interpolate_angle(rotation: &[[f64; 2]], t: f64) -> f64 {
 }
 
 /// The table's displacement at `t`: linear between rows, held before the first and after
-/// the last. The table is non-empty with increasing times (the scenario checks it).
-pub fn interpolate(table: &[[f64; 3]], t: f64) -> DVec2 {
-    table_value(table, t, |r| DVec2::new(r[1], r[2]))
+/// the last. The table is non-empty with increasing times (the scenario checks it). Its
+/// rows move the body in x and y; in 3-D not in z.
+pub fn interpolate<V: Vector>(table: &[[f64; 3]], t: f64) -> V {
+    table_value(table, t, |r| {
+        V::from_axes(|k| if k < 2 { r[1 + k] } else { 0.0 })
+    })
 }
 
 /// The value `row` reads from a non-empty table of rows [t, …] with increasing times at
@@ -209,51 +215,51 @@ where
 /// Where a body particle with rest place `rest` is for displacement `d` and angle `angle`
 /// of a body with reference point `centre`. Exactly `rest + d` at angle zero.
 #[inline]
-pub fn place(rest: DVec2, centre: DVec2, d: DVec2, angle: f64) -> DVec2 {
+pub fn place<V: Vector>(rest: V, centre: V, d: V, angle: f64) -> V {
     if angle == 0.0 {
         rest + d
     } else {
-        centre + d + DVec2::from_angle(angle).rotate(rest - centre)
+        centre + d + (rest - centre).rotated_about_z(angle)
     }
 }
 
 /// The velocity of a body point at `x` for a body moving with `v` and `omega` about `c`.
 #[inline]
-fn point_velocity(x: DVec2, c: DVec2, v: DVec2, omega: f64) -> DVec2 {
-    v + omega * (x - c).perp()
+fn point_velocity<V: Vector>(x: V, c: V, v: V, omega: f64) -> V {
+    v + (x - c).z_cross(omega)
 }
 
 /// One step's predicted motion of each body: where it is at t + Δt as far as the PPE is
 /// concerned, and the velocity its particles have during the step.
 #[derive(Clone, Debug, Default)]
-pub(super) struct Predicted {
-    pub displacement: Vec<DVec2>,
+pub(super) struct Predicted<V> {
+    pub displacement: Vec<V>,
     pub angle: Vec<f64>,
-    pub velocity: Vec<DVec2>,
+    pub velocity: Vec<V>,
     pub angular_velocity: Vec<f64>,
     /// The change of the body's velocity into this step over Δt: the acceleration the
     /// fluid beside it must take in the step ([`wall_accelerations`]). A prescribed body's
     /// (v_step − v_last)/Δt; a free body's velocity for the step is v_last + Δt_last a_last,
     /// so its a_last; zero while held.
-    pub acceleration: Vec<DVec2>,
+    pub acceleration: Vec<V>,
     pub angular_acceleration: Vec<f64>,
 }
 
 /// At the start of a step from `time` of length `dt`: each body's velocity for the step and
 /// its predicted place at t + Δt; the body particles' velocities are set to it (they are at
 /// r_k already).
-pub(super) fn start_step(
-    specs: &[BodySpec],
-    bodies: &[BodyState],
-    parts: &mut Particles,
+pub(super) fn start_step<V: Vector>(
+    specs: &[BodySpec<V>],
+    bodies: &[BodyState<V>],
+    parts: &mut Particles<V>,
     time: f64,
     dt: f64,
-) -> Predicted {
+) -> Predicted<V> {
     let mut pr = Predicted::default();
     for (spec, st) in specs.iter().zip(bodies) {
         match &spec.motion {
             BodyMotion::Prescribed { table, rotation } => {
-                let (d0, d1) = (interpolate(table, time), interpolate(table, time + dt));
+                let (d0, d1): (V, V) = (interpolate(table, time), interpolate(table, time + dt));
                 let (a0, a1) = (
                     interpolate_angle(rotation, time),
                     interpolate_angle(rotation, time + dt),
@@ -269,14 +275,14 @@ pub(super) fn start_step(
             }
             BodyMotion::Free { .. } if spec.held(time) => {
                 pr.displacement.push(st.displacement);
-                pr.velocity.push(DVec2::ZERO);
+                pr.velocity.push(V::ZERO);
                 pr.angle.push(st.angle);
                 pr.angular_velocity.push(0.0);
-                pr.acceleration.push(DVec2::ZERO);
+                pr.acceleration.push(V::ZERO);
                 pr.angular_acceleration.push(0.0);
             }
             BodyMotion::Free { .. } => {
-                pr.displacement.push(st.displacement + dt * st.velocity);
+                pr.displacement.push(st.displacement + st.velocity * dt);
                 pr.velocity.push(st.velocity);
                 pr.angle.push(st.angle + dt * st.angular_velocity);
                 pr.angular_velocity.push(st.angular_velocity);
@@ -297,11 +303,11 @@ pub(super) fn start_step(
 }
 
 /// The body particles' predicted places r* (their velocities u* are those of the step).
-pub(super) fn predicted_positions(
-    specs: &[BodySpec],
-    pr: &Predicted,
-    parts: &Particles,
-    pos_star: &mut [DVec2],
+pub(super) fn predicted_positions<V: Vector>(
+    specs: &[BodySpec<V>],
+    pr: &Predicted<V>,
+    parts: &Particles<V>,
+    pos_star: &mut [V],
 ) {
     for (i, x) in pos_star.iter_mut().enumerate() {
         let b = parts.body[i];
@@ -323,38 +329,38 @@ pub(super) fn predicted_positions(
 /// wall pressures read it (Adami, Hu & Adams 2012: p_w carries ρ_f (g − a_w)·(r_w − r_f)),
 /// so that a wall that accelerates pushes the fluid beside it with the pressure gradient
 /// that acceleration needs.
-pub(super) fn wall_accelerations(
-    specs: &[BodySpec],
-    pr: &Predicted,
-    parts: &Particles,
-    pos_star: &[DVec2],
-) -> Vec<DVec2> {
+pub(super) fn wall_accelerations<V: Vector>(
+    specs: &[BodySpec<V>],
+    pr: &Predicted<V>,
+    parts: &Particles<V>,
+    pos_star: &[V],
+) -> Vec<V> {
     (0..parts.len())
         .map(|i| {
             let b = parts.body[i];
             if b == NO_BODY {
-                return DVec2::ZERO;
+                return V::ZERO;
             }
             let b = b as usize;
             let r = pos_star[i] - (specs[b].centre + pr.displacement[b]);
             let omega = pr.angular_velocity[b];
-            pr.acceleration[b] + pr.angular_acceleration[b] * r.perp() - omega * omega * r
+            pr.acceleration[b] + r.z_cross(pr.angular_acceleration[b]) - r * (omega * omega)
         })
         .collect()
 }
 
 /// How a body particle's pressure reaches its faces ([`pressure_forces`]).
-pub(super) struct FacePressure<'a> {
+pub(super) struct FacePressure<'a, V> {
     /// The wall particles whose pressure was extrapolated from the fluid around them
     /// (`wall_pressure = "extrapolated"`), ascending; empty otherwise.
     pub extrapolated: &'a [usize],
     /// The liquid's density ρ_l and gravity: the pressure gradient ρ_l (g − a_w) (Pa/m)
     /// carries an extrapolated pressure from the particle's centre to its faces.
     pub density: f64,
-    pub gravity: DVec2,
+    pub gravity: V,
     /// Each particle's acceleration ([`wall_accelerations`]), where the wall pressures
     /// were extrapolated.
-    pub wall_acceleration: &'a [DVec2],
+    pub wall_acceleration: &'a [V],
 }
 
 /// The fluid's pressure force and torque on each body: −Σ p_f e d0 over the exposed faces e
@@ -370,39 +376,42 @@ pub(super) struct FacePressure<'a> {
 /// as fluid), and a particle with no fluid around it is dry: both are used as they are. A
 /// uniform pressure gives no force; a hydrostatic one, with the extrapolation, ρ g times
 /// the submerged area (Archimedes).
-pub(super) fn pressure_forces(
-    specs: &[BodySpec],
-    pr: &Predicted,
-    parts: &Particles,
-    pos_star: &[DVec2],
+pub(super) fn pressure_forces<V: Vector>(
+    specs: &[BodySpec<V>],
+    pr: &Predicted<V>,
+    parts: &Particles<V>,
+    pos_star: &[V],
     d0: f64,
-    faces: FacePressure,
-) -> Vec<(DVec2, f64)> {
-    let mut out = vec![(DVec2::ZERO, 0.0); specs.len()];
+    faces: FacePressure<V>,
+) -> Vec<(V, f64)> {
+    // A face's size: d0 per metre of depth in 2-D, d0² in 3-D.
+    let area = if V::DIM == 3 { d0 * d0 } else { d0 };
+    let mut out = vec![(V::ZERO, 0.0); specs.len()];
     for (i, &x) in pos_star.iter().enumerate() {
         let b = parts.body[i];
-        if b == NO_BODY || parts.face[i] == DVec2::ZERO {
+        if b == NO_BODY || parts.face[i] == V::ZERO {
             continue;
         }
         let b = b as usize;
-        let rot = DVec2::from_angle(pr.angle[b]);
-        let n = rot.rotate(parts.face[i]);
-        let mut f = -parts.pressure[i] * d0 * n;
+        let angle = pr.angle[b];
+        let n = parts.face[i].rotated_about_z(angle);
+        let mut f = n * (-parts.pressure[i] * area);
         if faces.extrapolated.binary_search(&i).is_ok() {
-            // Each exposed face on its own: the lattice's faces are along ±x and ±y.
+            // Each exposed face on its own: the lattice's faces are along the axes.
             let local = parts.face[i];
             let a = faces.wall_acceleration.get(i).copied().unwrap_or_default();
-            let gradient = faces.density * (faces.gravity - a);
-            for e in [DVec2::new(local.x, 0.0), DVec2::new(0.0, local.y)] {
-                if e != DVec2::ZERO {
-                    let e = rot.rotate(e.normalize());
-                    f -= gradient.dot(e) * 0.5 * d0 * d0 * e;
+            let gradient = (faces.gravity - a) * faces.density;
+            for k in 0..V::DIM {
+                let e = V::from_axes(|m| if m == k { local.axis(k) } else { 0.0 });
+                if e != V::ZERO {
+                    let e = e.normalize().rotated_about_z(angle);
+                    f -= e * (gradient.dot(e) * 0.5 * d0 * area);
                 }
             }
         }
         let c = specs[b].centre + pr.displacement[b];
         out[b].0 += f;
-        out[b].1 += (x - c).perp_dot(f);
+        out[b].1 += (x - c).torque_z(f);
     }
     out
 }
@@ -414,20 +423,25 @@ pub(super) fn pressure_forces(
 /// so the body gets the opposite, pair by pair, its torque about its reference point from
 /// where each pair's body particle sits. Sums in particle order (the same bits on any
 /// thread count); bodies with no particles left get zero.
-pub(super) fn viscous_forces(
-    specs: &[BodySpec],
-    bodies: &[BodyState],
-    parts: &Particles,
+pub(super) fn viscous_forces<V: Vector>(
+    specs: &[BodySpec<V>],
+    bodies: &[BodyState<V>],
+    parts: &Particles<V>,
     nb: &crate::geometry::NeighborList,
-    p: &super::Params,
+    p: &super::Params<V>,
     k: &crate::kernel::LatticeConstants,
     n_fluid: usize,
-) -> Vec<(DVec2, f64)> {
+) -> Vec<(V, f64)> {
     use rayon::prelude::*;
     let ratio = p.density_solid / p.density_liquid;
-    let scale = 2.0 * crate::operators::dim::<DVec2>() / (k.lambda0 * k.n0);
-    let cell = p.d0 * p.d0;
-    let centres: Vec<DVec2> = specs
+    let scale = 2.0 * crate::operators::dim::<V>() / (k.lambda0 * k.n0);
+    // A particle's volume: d0² per metre of depth in 2-D, d0³ in 3-D.
+    let cell = if V::DIM == 3 {
+        p.d0 * p.d0 * p.d0
+    } else {
+        p.d0 * p.d0
+    };
+    let centres: Vec<V> = specs
         .iter()
         .zip(bodies)
         .map(|(spec, st)| spec.centre + st.displacement)
@@ -435,7 +449,7 @@ pub(super) fn viscous_forces(
     // One pass over the fluid for every body: each fluid particle's reaction on each body
     // it touches, (body, force, torque), in the order of its neighbours' bodies' first
     // appearance. Most particles touch none, so nothing is allocated for them.
-    let per_particle: Vec<Vec<(u32, DVec2, f64)>> = (0..n_fluid)
+    let per_particle: Vec<Vec<(u32, V, f64)>> = (0..n_fluid)
         .into_par_iter()
         .map(|i| {
             let touches = nb.of(i).iter().any(|&j| parts.body[j as usize] != NO_BODY);
@@ -446,7 +460,7 @@ pub(super) fn viscous_forces(
             let rho = p.density(parts.kind[i]);
             let nu = crate::mixture::mixture_viscosity(p.viscosity, ratio, parts.concentration[i]);
             let m_nu = rho * cell * nu * scale;
-            let mut out: Vec<(u32, DVec2, f64)> = Vec::new();
+            let mut out: Vec<(u32, V, f64)> = Vec::new();
             for &j in nb.of(i) {
                 let j = j as usize;
                 let b = parts.body[j];
@@ -454,8 +468,8 @@ pub(super) fn viscous_forces(
                     continue;
                 }
                 let w = crate::kernel::weight((parts.pos[j] - pi).length(), k.re);
-                let on_body = -m_nu * w * (parts.vel[j] - ui);
-                let t = (parts.pos[j] - centres[b as usize]).perp_dot(on_body);
+                let on_body = (parts.vel[j] - ui) * (-m_nu * w);
+                let t = (parts.pos[j] - centres[b as usize]).torque_z(on_body);
                 match out.iter_mut().find(|e| e.0 == b) {
                     Some(e) => {
                         e.1 += on_body;
@@ -468,7 +482,7 @@ pub(super) fn viscous_forces(
         })
         .collect();
     // Each body's sum in particle order, whatever the thread count.
-    let mut totals = vec![(DVec2::ZERO, 0.0); specs.len()];
+    let mut totals = vec![(V::ZERO, 0.0); specs.len()];
     for (b, f, t) in per_particle.into_iter().flatten() {
         totals[b as usize].0 += f;
         totals[b as usize].1 += t;
@@ -480,14 +494,14 @@ pub(super) fn viscous_forces(
 /// fluid's force (a body still held at `time`, the step's start, stays put); every body's
 /// particles put at its place at t + Δt with its velocity.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn finish_step(
-    specs: &[BodySpec],
-    bodies: &mut [BodyState],
-    pr: &Predicted,
-    forces: &[(DVec2, f64)],
-    viscous: &[(DVec2, f64)],
-    parts: &mut Particles,
-    gravity: DVec2,
+pub(super) fn finish_step<V: Vector>(
+    specs: &[BodySpec<V>],
+    bodies: &mut [BodyState<V>],
+    pr: &Predicted<V>,
+    forces: &[(V, f64)],
+    viscous: &[(V, f64)],
+    parts: &mut Particles<V>,
+    gravity: V,
     time: f64,
     dt: f64,
 ) {
@@ -522,23 +536,28 @@ pub(super) fn finish_step(
                 let mut a = if *fictitious_mass == 0.0 {
                     gravity + force / *mass
                 } else {
-                    (*mass * gravity + force + *fictitious_mass * st.acceleration)
+                    (gravity * *mass + force + st.acceleration * *fictitious_mass)
                         / (*mass + *fictitious_mass)
                 };
                 let (mut omega, mut alpha) = (st.angular_velocity, 0.0);
                 match dof {
-                    FreeMotion::Heave => a.x = 0.0,
+                    FreeMotion::Heave => {
+                        // Vertical only: every horizontal component held.
+                        for k in (0..V::DIM).filter(|&k| k != 1) {
+                            a.set_axis(k, 0.0);
+                        }
+                    }
                     FreeMotion::Planar => {
                         omega += dt * torque / *moment_of_inertia;
                         alpha = torque / *moment_of_inertia;
                     }
                 }
-                let v = st.velocity + dt * a;
+                let v = st.velocity + a * dt;
                 st.acceleration = a;
                 st.angular_acceleration = alpha;
                 st.velocity = v;
                 st.angular_velocity = omega;
-                st.displacement += dt * v;
+                st.displacement += v * dt;
                 st.angle += dt * omega;
             }
         }
@@ -559,29 +578,45 @@ pub(super) fn finish_step(
     }
 }
 
-/// The outward faces of each body particle on the d0 lattice: for each of the four
-/// directions ±x, ±y in which no particle of the same body sits d0 away, that direction's
-/// unit vector, summed. Zero inside a body. Computed once from the rest places.
-pub fn exposed_faces(parts: &mut Particles, d0: f64) {
+/// The outward faces of each body particle on the d0 lattice: for each of the four (2-D)
+/// or six (3-D) directions ±x, ±y (±z) in which no particle of the same body sits d0 away,
+/// that direction's unit vector, summed. Zero inside a body. Computed once from the rest
+/// places.
+pub fn exposed_faces<V: Vector>(parts: &mut Particles<V>, d0: f64) {
     use std::collections::HashSet;
-    let key = |x: DVec2| ((x.x / d0).floor() as i64, (x.y / d0).floor() as i64);
-    let mut occupied: HashSet<(u32, i64, i64)> = HashSet::new();
+    let key = |x: V| -> [i64; 3] {
+        let mut k = [0; 3];
+        for (a, k) in k.iter_mut().enumerate().take(V::DIM) {
+            *k = (x.axis(a) / d0).floor() as i64;
+        }
+        k
+    };
+    let mut occupied: HashSet<(u32, [i64; 3])> = HashSet::new();
     for i in 0..parts.len() {
         if parts.body[i] != NO_BODY {
-            let (kx, ky) = key(parts.rest[i]);
-            occupied.insert((parts.body[i], kx, ky));
+            occupied.insert((parts.body[i], key(parts.rest[i])));
         }
     }
+    // +x, −x, +y, −y (, +z, −z): the 2-D sum in its old order.
+    let directions: Vec<[i64; 3]> = (0..V::DIM)
+        .flat_map(|a| {
+            [1, -1].map(|s| {
+                let mut d = [0; 3];
+                d[a] = s;
+                d
+            })
+        })
+        .collect();
     for i in 0..parts.len() {
         let b = parts.body[i];
         if b == NO_BODY || parts.kind[i] != Kind::Wall {
             continue;
         }
-        let (kx, ky) = key(parts.rest[i]);
-        let mut n = DVec2::ZERO;
-        for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-            if !occupied.contains(&(b, kx + dx, ky + dy)) {
-                n += DVec2::new(dx as f64, dy as f64);
+        let k = key(parts.rest[i]);
+        let mut n = V::ZERO;
+        for d in &directions {
+            if !occupied.contains(&(b, [k[0] + d[0], k[1] + d[1], k[2] + d[2]])) {
+                n += V::from_axes(|a| d[a] as f64);
             }
         }
         parts.face[i] = n;

@@ -3,28 +3,28 @@
 
 use super::{Kind, Params};
 use crate::geometry::NeighborList;
-use glam::DVec2;
+use crate::space::Vector;
 use rayon::prelude::*;
 
 /// Inelastic collisions of too-close fluid particles (Koshizuka's sample code): an
 /// approaching pair closer than `collision_distance` loses the normal part of its relative velocity
 /// times (1 + e). Walls are immovable. Velocities are read from a copy, so the result does
 /// not depend on the order of the pairs.
-pub(super) fn collide(
-    pos: &mut [DVec2],
-    vel: &mut [DVec2],
+pub(super) fn collide<V: Vector>(
+    pos: &mut [V],
+    vel: &mut [V],
     kind: &[Kind],
     nb: &NeighborList,
     n_fluid: usize,
     dt: f64,
-    p: &Params,
+    p: &Params<V>,
 ) {
     let distance = p.stabilization.collision_distance * p.d0;
     let restitution = p.stabilization.collision_restitution;
     let d2 = distance * distance;
     let mass = |k: Kind| p.density(k);
     let (pos_r, vel_r) = (&*pos, &*vel);
-    let new_vel: Vec<DVec2> = (0..n_fluid)
+    let new_vel: Vec<V> = (0..n_fluid)
         .into_par_iter()
         .map(|i| {
             let mut v = vel_r[i];
@@ -45,14 +45,14 @@ pub(super) fn collide(
                     } else {
                         mi
                     };
-                    v -= (1.0 + restitution) * reduced / mi * approach * e;
+                    v -= e * ((1.0 + restitution) * reduced / mi * approach);
                 }
             }
             v
         })
         .collect();
     for ((p, v), nv) in pos.iter_mut().zip(vel.iter_mut()).zip(&new_vel) {
-        *p += dt * (*nv - *v);
+        *p += (*nv - *v) * dt;
         *v = *nv;
     }
 }

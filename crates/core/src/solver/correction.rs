@@ -4,7 +4,7 @@
 use super::{NONE, Particles, PpeSystem, Predicted, PressureGradient, StepContext, WallPressure};
 use crate::geometry::NeighborList;
 use crate::operators;
-use glam::DVec2;
+use crate::space::Vector;
 use rayon::prelude::*;
 
 /// Writes every particle's pressure, and the fluid particles' u_{k+1} and r_{k+1}, into
@@ -13,13 +13,13 @@ use rayon::prelude::*;
 /// ([`super::bodies::wall_accelerations`]; empty: every wall at rest). Returns, with
 /// `wall_pressure = "extrapolated"`, the wall particles whose pressure was extrapolated
 /// from fluid around them (ascending; empty otherwise).
-pub(super) fn correct(
-    cx: StepContext,
-    parts: &mut Particles,
+pub(super) fn correct<V: Vector>(
+    cx: StepContext<V>,
+    parts: &mut Particles<V>,
     nb: &NeighborList,
-    star: &Predicted,
+    star: &Predicted<V>,
     ppe: &PpeSystem,
-    wall_acceleration: &[DVec2],
+    wall_acceleration: &[V],
 ) -> Vec<usize> {
     let StepContext { p, dt, .. } = cx;
     set_pressures(
@@ -35,8 +35,8 @@ pub(super) fn correct(
     let grads = pressure_gradients(cx, parts, nb, &star.pos, ppe);
     for (i, &grad) in grads.iter().enumerate() {
         let rho = p.density(parts.kind[i]);
-        let u_new = star.vel[i] - dt / rho * grad;
-        parts.pos[i] = star.pos[i] + dt * (u_new - star.vel[i]);
+        let u_new = star.vel[i] - grad * (dt / rho);
+        parts.pos[i] = star.pos[i] + (u_new - star.vel[i]) * dt;
         parts.vel[i] = u_new;
     }
     if p.stabilization.dynamic_stabilization > 0.0 {
@@ -62,18 +62,18 @@ pub(super) fn correct(
 /// particles from crowded towards sparse places and so keeps the spacing even, which the
 /// pressure-gradient model needs to be accurate. Free-surface particles are not shifted
 /// (their neighbourhood is one-sided; shifting would carry them off the surface).
-fn shift(cx: StepContext, parts: &mut Particles, nb: &NeighborList) {
+fn shift<V: Vector>(cx: StepContext<V>, parts: &mut Particles<V>, nb: &NeighborList) {
     let StepContext { p, k, dt, n_fluid } = cx;
     let (re, n0) = (k.number_density.re, k.number_density.n0);
     let a = p.stabilization.shifting * p.d0 * dt;
     let pos = &parts.pos;
-    let deltas: Vec<DVec2> = (0..n_fluid)
+    let deltas: Vec<V> = (0..n_fluid)
         .into_par_iter()
         .map(|i| {
             if parts.free_surface[i] {
-                return DVec2::ZERO;
+                return V::ZERO;
             }
-            let mut grad = DVec2::ZERO;
+            let mut grad = V::ZERO;
             for &j in nb.of(i) {
                 let rij = pos[j as usize] - pos[i];
                 let r = rij.length();
@@ -81,7 +81,7 @@ fn shift(cx: StepContext, parts: &mut Particles, nb: &NeighborList) {
                     grad += rij * (re / (r * r * r));
                 }
             }
-            -a * parts.vel[i].length() * grad / n0
+            grad * (-a * parts.vel[i].length()) / n0
         })
         .collect();
     for (i, d) in deltas.into_iter().enumerate() {
@@ -108,13 +108,13 @@ fn set_pressures(pressure: &mut [f64], ppe: &PpeSystem, negative_pressure_clamp:
 }
 
 /// The pressure gradient model (12) at each fluid particle, at r*.
-fn pressure_gradients(
-    cx: StepContext,
-    parts: &Particles,
+fn pressure_gradients<V: Vector>(
+    cx: StepContext<V>,
+    parts: &Particles<V>,
     nb: &NeighborList,
-    pos: &[DVec2],
+    pos: &[V],
     ppe: &PpeSystem,
-) -> Vec<DVec2> {
+) -> Vec<V> {
     let k = cx.k;
     let (kind, pressure) = (&parts.kind, &parts.pressure);
     let re_g2 = k.gradient.re * k.gradient.re;
@@ -154,7 +154,7 @@ fn pressure_gradients(
             (0..cx.n_fluid)
                 .into_par_iter()
                 .map(|i| {
-                    let rho_g = cx.p.density(kind[i]) * cx.p.gravity;
+                    let rho_g = cx.p.gravity * cx.p.density(kind[i]);
                     let in_grad = |j: usize| ppe.in_pressure(kind, j);
                     // Only at the free surface: an inside particle a little short of
                     // n0 would get a p = 0 neighbour against its depth's pressure.
@@ -196,19 +196,19 @@ fn pressure_gradients(
 /// p = 0 whose kernel weight is the shortfall, w(r_s) = n0 − n_i, i.e.
 /// r_s = re/(n0 − n_i + 1), on the side away from the centroid of i's number-density
 /// neighbours (into the void). None where n_i ≥ n0 or the neighbourhood has no side.
-fn space_potential_particle(
+fn space_potential_particle<V: Vector>(
     i: usize,
     neighbors: &[u32],
-    pos: &[DVec2],
+    pos: &[V],
     k: &crate::kernel::LatticeConstants,
-) -> Option<(DVec2, f64)> {
-    let (mut n, mut centroid) = (0.0, DVec2::ZERO);
+) -> Option<(V, f64)> {
+    let (mut n, mut centroid) = (0.0, V::ZERO);
     for &j in neighbors {
         let rij = pos[j as usize] - pos[i];
         let w = crate::kernel::weight(rij.length(), k.re);
         if w > 0.0 {
             n += w;
-            centroid += w * rij;
+            centroid += rij * w;
         }
     }
     let shortfall = k.n0 - n;
@@ -216,16 +216,16 @@ fn space_potential_particle(
         return None;
     }
     let r = k.re / (shortfall + 1.0);
-    Some((pos[i] - r * centroid.normalize(), 0.0))
+    Some((pos[i] - centroid.normalize() * r, 0.0))
 }
 
 /// p̂_i = min over the gradient neighbourhood in the pressure solve, i included.
-fn min_neighbour_pressure(
+fn min_neighbour_pressure<V: Vector>(
     i: usize,
     kind: &[super::Kind],
     pressure: &[f64],
     nb: &NeighborList,
-    pos: &[DVec2],
+    pos: &[V],
     ppe: &PpeSystem,
     re_g2: f64,
 ) -> f64 {
@@ -244,13 +244,13 @@ fn min_neighbour_pressure(
 /// walls), not below zero where the fluid's negative pressures are clamped. The solved wall
 /// pressures need not carry the horizontal pressure gradient of the fluid above them.
 /// Returns the walls extrapolated (those with fluid within the radius), ascending.
-fn extrapolate_wall_pressures(
-    cx: StepContext,
-    parts: &mut Particles,
+fn extrapolate_wall_pressures<V: Vector>(
+    cx: StepContext<V>,
+    parts: &mut Particles<V>,
     nb: &NeighborList,
-    pos: &[DVec2],
+    pos: &[V],
     ppe: &PpeSystem,
-    wall_acceleration: &[DVec2],
+    wall_acceleration: &[V],
 ) -> Vec<usize> {
     let StepContext { p, k, .. } = cx;
     let re = k.gradient.re;
@@ -303,6 +303,7 @@ mod tests {
     use super::*;
     use crate::geometry::reference_search;
     use crate::kernel::{LatticeConstants, weight};
+    use glam::DVec2;
 
     /// The top row of a lattice block: its space potential particle sits straight above
     /// it, where the kernel weight is the number density it lacks; a particle inside the

@@ -11,7 +11,7 @@
 
 use super::{Kind, Params};
 use crate::geometry::NeighborList;
-use glam::DVec2;
+use crate::space::Vector;
 use rayon::prelude::*;
 
 /// Pushes every pair of particles closer than `stabilization.dynamic_stabilization` d0
@@ -19,22 +19,22 @@ use rayon::prelude::*;
 /// too-close pairs (e_ij = r_ij/|r_ij|; m_j/(m_i + m_j) = 1 for a wall), and r_i += Δt Δu_i.
 /// The corrections are computed from the positions before any of them, so the result does
 /// not depend on the order of the pairs or on the number of threads.
-pub(super) fn stabilize(
-    pos: &mut [DVec2],
-    vel: &mut [DVec2],
+pub(super) fn stabilize<V: Vector>(
+    pos: &mut [V],
+    vel: &mut [V],
     kind: &[Kind],
     nb: &NeighborList,
     n_fluid: usize,
     dt: f64,
-    p: &Params,
+    p: &Params<V>,
 ) {
     let d = p.stabilization.dynamic_stabilization * p.d0;
     let d2 = d * d;
     let pos_r = &*pos;
-    let du: Vec<DVec2> = (0..n_fluid)
+    let du: Vec<V> = (0..n_fluid)
         .into_par_iter()
         .map(|i| {
-            let mut du = DVec2::ZERO;
+            let mut du = V::ZERO;
             let mi = p.density(kind[i]);
             for &j in nb.of(i) {
                 let j = j as usize;
@@ -50,13 +50,13 @@ pub(super) fn stabilize(
                 } else {
                     1.0
                 };
-                du -= share * (d - r) / (dt * r) * rij;
+                du -= rij * (share * (d - r) / (dt * r));
             }
             du
         })
         .collect();
     for ((x, v), du) in pos.iter_mut().zip(vel.iter_mut()).zip(&du) {
-        *x += dt * *du;
+        *x += *du * dt;
         *v += *du;
     }
 }
@@ -66,6 +66,7 @@ mod tests {
     use super::*;
     use crate::geometry::reference_search;
     use crate::scenario::Scenario;
+    use glam::DVec2;
 
     fn params(threshold: f64) -> Params {
         let text = format!(

@@ -3,16 +3,17 @@
 use super::{Kind, Particles, Predicted, StepContext, collision};
 use crate::geometry::NeighborList;
 use crate::mixture::{concentration_and_viscous_laplacian, mixture_viscosity};
+use crate::space::Vector;
 use rayon::prelude::*;
 
 /// Writes u* and r* into `star` (walls keep their velocity and place) and each fluid
 /// particle's concentration c_i of eq. (22) into `parts`. `nb` are the fluid particles'
 /// neighbours at r_k within the largest radius.
-pub(super) fn explicit_step(
-    cx: StepContext,
-    parts: &mut Particles,
+pub(super) fn explicit_step<V: Vector>(
+    cx: StepContext<V>,
+    parts: &mut Particles<V>,
     nb: &NeighborList,
-    star: &mut Predicted,
+    star: &mut Predicted<V>,
 ) {
     let StepContext { p, k, dt, n_fluid } = cx;
     let ratio = p.density_solid / p.density_liquid;
@@ -40,12 +41,12 @@ pub(super) fn explicit_step(
             );
             *c = ci;
             let nu = mixture_viscosity(p.viscosity, ratio, ci);
-            *u += dt * (nu * lap + p.gravity);
+            *u += (lap * nu + p.gravity) * dt;
         });
     pos_star.clear();
     pos_star.extend_from_slice(pos);
     for i in 0..n_fluid {
-        pos_star[i] += dt * vel_star[i];
+        pos_star[i] += vel_star[i] * dt;
     }
     if p.stabilization.collision_distance > 0.0 {
         collision::collide(pos_star, vel_star, kind, nb, n_fluid, dt, p);

@@ -24,6 +24,7 @@ use crate::kernel::KernelSet;
 use crate::linalg::PcgError;
 use crate::mixture::concentration_at;
 use crate::pipeline::{Stage, StageTimers};
+use crate::space::Vector;
 pub use bodies::{BodyMotion, BodySpec, BodyState, FreeMotion, NO_BODY};
 use glam::DVec2;
 use nalgebra_sparse::CsrMatrix;
@@ -65,11 +66,12 @@ pub struct Gate {
     pub open: bool,
 }
 
-/// Particle data, one array per field.
+/// Particle data, one array per field, in 2-D (`DVec2`, the default) or 3-D (`DVec3`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Particles {
-    pub pos: Vec<DVec2>,
-    pub vel: Vec<DVec2>,
+#[serde(bound(deserialize = "V: Vector"))]
+pub struct Particles<V = DVec2> {
+    pub pos: Vec<V>,
+    pub vel: Vec<V>,
     pub pressure: Vec<f64>,
     pub kind: Vec<Kind>,
     /// Index into [`State::gates`] for gate wall particles, [`NO_GATE`] otherwise.
@@ -86,13 +88,13 @@ pub struct Particles {
     /// Where a body's particle sits at zero displacement and angle (its place in the
     /// scenario); the particle's start position for the others.
     #[serde(default)]
-    pub rest: Vec<DVec2>,
+    pub rest: Vec<V>,
     /// A body particle's exposed faces: the sum of the outward unit normals of its lattice
     /// faces that no particle of its body covers, at the body's rest orientation (zero
     /// inside a body and for the other particles); the body's pressure force is integrated
     /// over them ([`bodies::exposed_faces`]).
     #[serde(default)]
-    pub face: Vec<DVec2>,
+    pub face: Vec<V>,
     /// Each particle's number: its place in the arrays when the scenario was built. The
     /// solver puts the arrays into cell order from time to time ([`reorder`]); a particle
     /// keeps its id, and the frames list the particles in id order. (A checkpoint from
@@ -103,7 +105,7 @@ pub struct Particles {
 
 pub const NO_GATE: u32 = u32::MAX;
 
-impl Particles {
+impl<V: Vector> Particles<V> {
     pub fn len(&self) -> usize {
         self.pos.len()
     }
@@ -111,9 +113,9 @@ impl Particles {
         self.pos.is_empty()
     }
     /// Appends one particle at rest.
-    pub fn push(&mut self, pos: DVec2, kind: Kind, gate: u32) {
+    pub fn push(&mut self, pos: V, kind: Kind, gate: u32) {
         self.pos.push(pos);
-        self.vel.push(DVec2::ZERO);
+        self.vel.push(V::ZERO);
         self.pressure.push(0.0);
         self.kind.push(kind);
         self.gate.push(gate);
@@ -123,7 +125,7 @@ impl Particles {
         self.free_surface.push(false);
         self.body.push(NO_BODY);
         self.rest.push(pos);
-        self.face.push(DVec2::ZERO);
+        self.face.push(V::ZERO);
         self.id.push(self.id.len() as u32);
     }
     pub fn count(&self, kind: Kind) -> usize {
@@ -150,7 +152,7 @@ impl Particles {
 
     /// The particles `idx` (old indices), in that order: every field, so that a field
     /// added to the struct cannot be left behind.
-    fn picked(&self, idx: &[u32]) -> Particles {
+    fn picked(&self, idx: &[u32]) -> Particles<V> {
         fn pick<T: Copy>(v: &[T], idx: &[u32]) -> Vec<T> {
             idx.iter().map(|&i| v[i as usize]).collect()
         }
@@ -196,7 +198,7 @@ impl Particles {
     }
 
     /// The particles in ascending id order: what the frames show.
-    pub fn in_id_order(&self) -> Particles {
+    pub fn in_id_order(&self) -> Particles<V> {
         if self.is_in_id_order() {
             return self.clone();
         }
@@ -208,14 +210,15 @@ impl Particles {
 
 /// Everything that evolves.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct State {
+#[serde(bound(deserialize = "V: Vector"))]
+pub struct State<V = DVec2> {
     pub time: f64,
     pub step: u64,
-    pub particles: Particles,
+    pub particles: Particles<V>,
     pub gates: Vec<Gate>,
     /// The state of each of [`Params::bodies`], in order.
     #[serde(default)]
-    pub bodies: Vec<BodyState>,
+    pub bodies: Vec<BodyState<V>>,
 }
 
 /// The switches that MPS codes add where the paper is silent. Each is a scenario
@@ -364,9 +367,10 @@ pub enum PpeDensity {
 
 /// The solver's parameters (SI units; radii in multiples of d0).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Params {
+#[serde(bound(deserialize = "V: Vector"))]
+pub struct Params<V = DVec2> {
     pub d0: f64,
-    pub gravity: DVec2,
+    pub gravity: V,
     /// Kinematic viscosity ν of the liquid.
     pub viscosity: f64,
     pub density_liquid: f64,
@@ -389,10 +393,10 @@ pub struct Params {
     pub ppe_max_iterations: usize,
     pub ppe_preconditioner: crate::linalg::Preconditioner,
     /// Particles must stay inside this box (lower-left, upper-right corners).
-    pub domain: [DVec2; 2],
+    pub domain: [V; 2],
     /// The moving bodies of wall particles (`[[bodies]]`), in the scenario's order.
     #[serde(default)]
-    pub bodies: Vec<BodySpec>,
+    pub bodies: Vec<BodySpec<V>>,
     /// Steps between two reorderings of the particle arrays into cell order ([`reorder`];
     /// 0 = never). Not a scenario field: it changes where the particles sit in memory,
     /// not the model.
@@ -407,7 +411,7 @@ fn default_reorder_every() -> u32 {
     REORDER_EVERY
 }
 
-impl Params {
+impl<V> Params<V> {
     /// The density of a particle's phase; walls count as liquid (they bound it).
     #[inline]
     pub fn density(&self, kind: Kind) -> f64 {
@@ -438,7 +442,7 @@ pub struct StepStats {
 
 impl StepStats {
     /// The step count, time and particle counts of `state`, the rest zero.
-    fn counts(state: &State, n_fluid: usize) -> Self {
+    fn counts<V: Vector>(state: &State<V>, n_fluid: usize) -> Self {
         let parts = &state.particles;
         StepStats {
             step: state.step,
@@ -467,15 +471,15 @@ pub enum SolverError {
         what: &'static str,
     },
     #[error(
-        "step {step} at t = {time:.6} s: a {kind} particle (#{index}) left the domain at ({x:.4}, {y:.4}) m"
+        "step {step} at t = {time:.6} s: a {kind} particle (#{index}) left the domain at ({at}) m"
     )]
     LeftDomain {
         step: u64,
         time: f64,
         index: usize,
         kind: &'static str,
-        x: f64,
-        y: f64,
+        /// Its coordinates, to 0.1 mm: "x, y" or "x, y, z".
+        at: String,
     },
     #[error(
         "step {step} at t = {time:.6} s: fluid speed {speed:.3} m/s exceeds the limit {limit} m/s (limits.max_speed)"
@@ -508,10 +512,18 @@ pub enum SolverError {
 
 /// The provisional velocities u* and positions r* of the explicit step (5)–(6), which the
 /// pressure stages read and the correction (8) starts from.
-#[derive(Default)]
-struct Predicted {
-    vel: Vec<DVec2>,
-    pos: Vec<DVec2>,
+struct Predicted<V> {
+    vel: Vec<V>,
+    pos: Vec<V>,
+}
+
+impl<V> Default for Predicted<V> {
+    fn default() -> Self {
+        Self {
+            vel: Vec::new(),
+            pos: Vec::new(),
+        }
+    }
 }
 
 /// The pressure Poisson equation (11) of one step: who is an unknown, and A p = b.
@@ -542,10 +554,10 @@ impl PpeSystem {
 
 /// Reused buffers of one solver.
 #[derive(Default)]
-struct Workspace {
-    cells: CellList,
+struct Workspace<V: Vector> {
+    cells: CellList<V>,
     neighbors: NeighborList,
-    star: Predicted,
+    star: Predicted<V>,
     ppe: PpeSystem,
 }
 
@@ -553,29 +565,41 @@ const NONE: u32 = u32::MAX;
 
 /// What every stage of one step is given besides the particles: the model, Δt of (13),
 /// and the number of fluid particles (they come first in the arrays).
-#[derive(Clone, Copy)]
-struct StepContext<'a> {
-    p: &'a Params,
+struct StepContext<'a, V> {
+    p: &'a Params<V>,
     k: &'a KernelSet,
     dt: f64,
     n_fluid: usize,
 }
 
-pub struct Solver {
-    pub params: Params,
+// Copy whatever V is: the context holds references only.
+impl<V> Clone for StepContext<'_, V> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<V> Copy for StepContext<'_, V> {}
+
+/// The solver in 2-D (`Solver`, `Solver<DVec2>`) or 3-D (`Solver<DVec3>`): one code,
+/// the dimension from the vector type.
+pub struct Solver<V: Vector = DVec2> {
+    pub params: Params<V>,
     pub kernels: KernelSet,
     pub timers: StageTimers,
-    work: Workspace,
+    work: Workspace<V>,
 }
 
-impl Solver {
-    pub fn new(params: Params) -> Self {
-        let kernels = KernelSet::new(
+impl<V: Vector> Solver<V> {
+    pub fn new(params: Params<V>) -> Self {
+        let kernels = KernelSet::in_dimensions(
+            V::DIM,
             params.d0,
-            params.re_number_density,
-            params.re_gradient,
-            params.re_viscous,
-            params.re_ppe_laplacian,
+            [
+                params.re_number_density,
+                params.re_gradient,
+                params.re_viscous,
+                params.re_ppe_laplacian,
+            ],
         );
         Self {
             params,
@@ -587,7 +611,7 @@ impl Solver {
 
     /// Opens the gates whose time has come, and lets the bodies whose `leave_at` has come
     /// leave: their wall particles are removed.
-    pub fn open_gates(&self, state: &mut State) -> bool {
+    pub fn open_gates(&self, state: &mut State<V>) -> bool {
         let mut opened = false;
         let mut left = false;
         for (spec, st) in self.params.bodies.iter().zip(state.bodies.iter_mut()) {
@@ -636,7 +660,7 @@ impl Solver {
     /// be taken.
     fn speed_and_time_step(
         &self,
-        state: &State,
+        state: &State<V>,
         n_fluid: usize,
     ) -> Result<(f64, f64), SolverError> {
         let p = &self.params;
@@ -667,7 +691,7 @@ impl Solver {
 
     // Over 100 lines: one time step, stage by stage as SPEC.md §3 lists them, each behind its timer; the stages' bodies are in their own files.
     /// Advances `state` by one step: the six stages of [`Stage`] in order, each timed.
-    pub fn step(&mut self, state: &mut State) -> Result<StepStats, SolverError> {
+    pub fn step(&mut self, state: &mut State<V>) -> Result<StepStats, SolverError> {
         self.open_gates(state);
         let n_fluid = state.particles.fluid_count();
         let (re_max, re_pressure) = neighbours::radii(&self.kernels);
@@ -804,7 +828,7 @@ impl Solver {
     }
 
     /// Solid concentration (22) at a point, over the fluid particles within the viscous radius.
-    pub fn concentration_at_point(&self, state: &State, x: DVec2) -> f64 {
+    pub fn concentration_at_point(&self, state: &State<V>, x: V) -> f64 {
         let parts = &state.particles;
         concentration_at(
             x,
@@ -818,11 +842,11 @@ impl Solver {
 }
 
 /// A particle that is not finite or has left the domain ends the step: a blow-up.
-fn check_particles(
-    pos: &[DVec2],
-    vel: &[DVec2],
+fn check_particles<V: Vector>(
+    pos: &[V],
+    vel: &[V],
     kind: &[Kind],
-    p: &Params,
+    p: &Params<V>,
     step: u64,
     time: f64,
 ) -> Result<(), SolverError> {
@@ -842,14 +866,14 @@ fn check_particles(
                 what,
             });
         }
-        if x.x < lo.x || x.y < lo.y || x.x > hi.x || x.y > hi.y {
+        if (0..V::DIM).any(|k| x.axis(k) < lo.axis(k) || x.axis(k) > hi.axis(k)) {
+            let at: Vec<String> = (0..V::DIM).map(|k| format!("{:.4}", x.axis(k))).collect();
             return Err(SolverError::LeftDomain {
                 step,
                 time,
                 index: i,
                 kind: kind[i].name(),
-                x: x.x,
-                y: x.y,
+                at: at.join(", "),
             });
         }
     }

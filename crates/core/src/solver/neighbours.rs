@@ -3,7 +3,7 @@
 
 use crate::geometry::{CellList, NeighborList};
 use crate::kernel::KernelSet;
-use glam::DVec2;
+use crate::space::Vector;
 
 /// The radii of the two searches: (every radius, the pressure stages' radii).
 ///
@@ -17,10 +17,10 @@ pub(super) fn radii(k: &KernelSet) -> (f64, f64) {
 }
 
 /// Neighbours at r_k, of the fluid particles only: the explicit step moves nothing else.
-pub(super) fn at_start(
-    cells: &mut CellList,
+pub(super) fn at_start<V: Vector>(
+    cells: &mut CellList<V>,
     neighbors: &mut NeighborList,
-    pos: &[DVec2],
+    pos: &[V],
     re: f64,
     n_fluid: usize,
 ) {
@@ -29,10 +29,10 @@ pub(super) fn at_start(
 
 /// Neighbours at r*, of every particle: the number density n* and the free-surface test
 /// (24) count the walls' neighbours too.
-pub(super) fn at_predicted(
-    cells: &mut CellList,
+pub(super) fn at_predicted<V: Vector>(
+    cells: &mut CellList<V>,
     neighbors: &mut NeighborList,
-    pos_star: &[DVec2],
+    pos_star: &[V],
     re: f64,
 ) {
     cells.search(pos_star, re, neighbors)

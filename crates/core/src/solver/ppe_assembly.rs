@@ -5,7 +5,7 @@ use super::{FreeSurfacePressure, Kind, NONE, Particles, PpeDensity, PpeSystem, S
 use crate::geometry::NeighborList;
 use crate::kernel::weight;
 use crate::operators;
-use glam::DVec2;
+use crate::space::Vector;
 use nalgebra_sparse::CsrMatrix;
 use rayon::prelude::*;
 
@@ -15,12 +15,12 @@ type RowChunk = (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>);
 /// Builds A p = b at r* (`pos`, with its neighbours `nb`): writes n* and the free-surface
 /// flags into `parts`, and into `ppe` the pressure walls, the unknowns' numbering, the
 /// source b and the warm start x (the last step's pressures); returns A.
-pub(super) fn assemble(
-    cx: StepContext,
-    parts: &mut Particles,
+pub(super) fn assemble<V: Vector>(
+    cx: StepContext<V>,
+    parts: &mut Particles<V>,
     nb: &NeighborList,
-    pos: &[DVec2],
-    vel: &[DVec2],
+    pos: &[V],
+    vel: &[V],
     ppe: &mut PpeSystem,
 ) -> CsrMatrix<f64> {
     let StepContext { p, k, .. } = cx;
@@ -37,7 +37,7 @@ pub(super) fn assemble(
         nb,
         pos,
         vel,
-        coef: 2.0 * operators::dim::<DVec2>() / (k.ppe.lambda0 * k.ppe.n0),
+        coef: 2.0 * operators::dim::<V>() / (k.ppe.lambda0 * k.ppe.n0),
     };
     // One row per unknown; built in parallel per fixed chunk, joined in order.
     let built: Vec<RowChunk> = row_ids
@@ -53,11 +53,11 @@ pub(super) fn assemble(
 
 /// n*_i at r*, and the free-surface test (24): n*_i < β n0 marks particle i as on the
 /// free surface, where p = 0 is imposed.
-fn number_density_and_free_surface(
-    parts: &mut Particles,
+fn number_density_and_free_surface<V: Vector>(
+    parts: &mut Particles<V>,
     nb: &NeighborList,
-    pos: &[DVec2],
-    cx: StepContext,
+    pos: &[V],
+    cx: StepContext<V>,
 ) {
     let StepContext { p, k, .. } = cx;
     parts
@@ -80,13 +80,13 @@ fn number_density_and_free_surface(
 /// (`unknown`, numbered this step; their pressures from the last) carry to the particle
 /// with ρ_i g, by φ = 1 − a/a_flat, a = |Σ_j ê_ij w_ij| / Σ_j w_ij from the same sum; left
 /// empty (zero for all) with `Zero`.
-fn surface_pressures(
+fn surface_pressures<V: Vector>(
     out: &mut Vec<f64>,
     unknown: &[u32],
-    parts: &Particles,
+    parts: &Particles<V>,
     nb: &NeighborList,
-    pos: &[DVec2],
-    cx: StepContext,
+    pos: &[V],
+    cx: StepContext<V>,
 ) {
     let StepContext { p, k, .. } = cx;
     out.clear();
@@ -95,13 +95,14 @@ fn surface_pressures(
         return;
     }
     let re = k.number_density.re;
-    let flat = (mode == FreeSurfacePressure::Blended).then(|| flat_surface_one_sidedness(p.d0, re));
+    let flat = (mode == FreeSurfacePressure::Blended)
+        .then(|| flat_surface_one_sidedness(V::DIM, p.d0, re));
     let (kind, surface) = (&parts.kind, &parts.free_surface);
     out.par_extend((0..parts.len()).into_par_iter().map(|i| {
         if !surface[i] || !kind[i].is_fluid() {
             return 0.0;
         }
-        let (mut towards, mut total) = (DVec2::ZERO, 0.0);
+        let (mut towards, mut total) = (V::ZERO, 0.0);
         for &j in nb.of(i) {
             let rij = pos[j as usize] - pos[i];
             let r = rij.length();
@@ -127,15 +128,15 @@ fn surface_pressures(
 /// p_e = Σ_j (p_j + ρ_i g·(r_i − r_j)) w_ij / Σ_j w_ij over its solved fluid neighbours;
 /// p_h where φ = 0 or it has none.
 #[allow(clippy::too_many_arguments)]
-fn blend_towards_neighbours(
+fn blend_towards_neighbours<V: Vector>(
     i: usize,
     p_h: f64,
     phi: f64,
     unknown: &[u32],
-    parts: &Particles,
+    parts: &Particles<V>,
     nb: &NeighborList,
-    pos: &[DVec2],
-    cx: StepContext,
+    pos: &[V],
+    cx: StepContext<V>,
 ) -> f64 {
     if phi == 0.0 {
         return p_h;
@@ -160,18 +161,22 @@ fn blend_towards_neighbours(
 }
 
 /// a_flat = |Σ_j ê_ij w_ij| / Σ_j w_ij of a particle in the top row of a flat surface on
-/// the square lattice of spacing `d0` (its neighbours within `re` in its own row and below).
-fn flat_surface_one_sidedness(d0: f64, re: f64) -> f64 {
+/// the square (`dim` = 2) or cubic (3) lattice of spacing `d0` (its neighbours within `re`
+/// in its own row or layer and below).
+fn flat_surface_one_sidedness(dim: usize, d0: f64, re: f64) -> f64 {
     let reach = (re / d0).ceil() as i32;
-    let (mut towards, mut total) = (DVec2::ZERO, 0.0);
+    let depth = if dim == 3 { reach } else { 0 };
+    let (mut towards, mut total) = (glam::DVec3::ZERO, 0.0);
     for ix in -reach..=reach {
         for iy in -reach..=0 {
-            let r = DVec2::new(ix as f64, iy as f64) * d0;
-            let len = r.length();
-            if len > 0.0 && len < re {
-                let w = weight(len, re);
-                towards += r / len * w;
-                total += w;
+            for iz in -depth..=depth {
+                let r = glam::DVec3::new(ix as f64, iy as f64, iz as f64) * d0;
+                let len = r.length();
+                if len > 0.0 && len < re {
+                    let w = weight(len, re);
+                    towards += r / len * w;
+                    total += w;
+                }
             }
         }
     }
@@ -181,11 +186,11 @@ fn flat_surface_one_sidedness(d0: f64, re: f64) -> f64 {
 /// Pressure walls: the walls with a fluid particle within the gradient radius `re_g`,
 /// solved with the fluid; the other walls are dummy walls, which count for the number
 /// density only.
-fn select_pressure_walls(
+fn select_pressure_walls<V: Vector>(
     pressure_wall: &mut Vec<bool>,
     kind: &[Kind],
     nb: &NeighborList,
-    pos: &[DVec2],
+    pos: &[V],
     re_g: f64,
 ) {
     let re_g2 = re_g * re_g;
@@ -200,7 +205,12 @@ fn select_pressure_walls(
 
 /// The unknowns: fluid particles and pressure walls off the free surface. Writes their
 /// rows into `ppe.unknown` and returns them in row order.
-fn number_unknowns(ppe: &mut PpeSystem, parts: &Particles, pos: &[DVec2], d0: f64) -> Vec<usize> {
+fn number_unknowns<V: Vector>(
+    ppe: &mut PpeSystem,
+    parts: &Particles<V>,
+    pos: &[V],
+    d0: f64,
+) -> Vec<usize> {
     let n = parts.len();
     ppe.unknown.clear();
     ppe.unknown.resize(n, NONE);
@@ -220,20 +230,20 @@ fn number_unknowns(ppe: &mut PpeSystem, parts: &Particles, pos: &[DVec2], d0: f6
 }
 
 /// What a PPE row is built from.
-struct RowBuilder<'a> {
-    cx: StepContext<'a>,
+struct RowBuilder<'a, V> {
+    cx: StepContext<'a, V>,
     kind: &'a [Kind],
     number_density: &'a [f64],
     ppe: &'a PpeSystem,
     nb: &'a NeighborList,
-    pos: &'a [DVec2],
+    pos: &'a [V],
     /// u* (the divergence source).
-    vel: &'a [DVec2],
+    vel: &'a [V],
     /// 2d / (λ0 n0) of the Laplacian model.
     coef: f64,
 }
 
-impl RowBuilder<'_> {
+impl<V: Vector> RowBuilder<'_, V> {
     /// The rows of the unknowns `chunk`, in order.
     fn chunk(&self, chunk: &[usize]) -> RowChunk {
         let mut counts = Vec::with_capacity(chunk.len());
@@ -328,15 +338,34 @@ fn join_rows(built: Vec<RowChunk>, rows: usize, rhs: &mut Vec<f64>) -> CsrMatrix
         .expect("PPE rows are built sorted with their diagonal")
 }
 
-/// Sorts `ids` column by column (columns `d0` wide, from the left), each column from the
-/// bottom up; ties by index, so the order depends on the positions only. A counting sort
-/// over the columns, then a short sort inside each.
-fn number_by_columns(ids: &mut [usize], pos: &[DVec2], d0: f64) {
+/// Sorts `ids` column by column (columns `d0` wide, from the left; in 3-D `d0` square,
+/// x fastest, then z), each column from the bottom up; ties by index, so the order depends
+/// on the positions only. A counting sort over the columns, then a short sort inside each.
+fn number_by_columns<V: Vector>(ids: &mut [usize], pos: &[V], d0: f64) {
     if ids.is_empty() {
         return;
     }
-    let x0 = ids.iter().map(|&i| pos[i].x).fold(f64::INFINITY, f64::min);
-    let col = |i: usize| ((pos[i].x - x0) / d0) as usize;
+    let x0 = ids
+        .iter()
+        .map(|&i| pos[i].x())
+        .fold(f64::INFINITY, f64::min);
+    let across = |i: usize| ((pos[i].x() - x0) / d0) as usize;
+    let (z0, columns_x) = if V::DIM == 3 {
+        let z0 = ids
+            .iter()
+            .map(|&i| pos[i].axis(2))
+            .fold(f64::INFINITY, f64::min);
+        (z0, ids.iter().map(|&i| across(i)).max().unwrap_or(0) + 1)
+    } else {
+        (0.0, 0)
+    };
+    let col = |i: usize| {
+        if V::DIM == 3 {
+            ((pos[i].axis(2) - z0) / d0) as usize * columns_x + across(i)
+        } else {
+            across(i)
+        }
+    };
     let columns = ids.iter().map(|&i| col(i)).max().unwrap_or(0) + 1;
     let mut start = vec![0usize; columns + 1];
     for &i in ids.iter() {
@@ -354,7 +383,7 @@ fn number_by_columns(ids: &mut [usize], pos: &[DVec2], d0: f64) {
     }
     for c in 0..columns {
         out[start[c]..start[c + 1]]
-            .sort_unstable_by(|&a, &b| pos[a].y.total_cmp(&pos[b].y).then(a.cmp(&b)));
+            .sort_unstable_by(|&a, &b| pos[a].y().total_cmp(&pos[b].y()).then(a.cmp(&b)));
     }
     ids.copy_from_slice(&out);
 }
@@ -370,7 +399,7 @@ mod tests {
     fn a_flat_surfaces_top_row_is_0_415_one_sided() {
         let w2 = 2.1 / 2f64.sqrt() - 1.0;
         let expected = (1.1 + 2.0 * w2 / 2f64.sqrt() + 0.05) / (2.3 + 1.1 + 2.0 * w2 + 0.05);
-        let got = flat_surface_one_sidedness(0.01, 0.021);
+        let got = flat_surface_one_sidedness(2, 0.01, 0.021);
         assert!((got - expected).abs() < 1e-12, "{got} against {expected}");
         assert!((got - 0.4154).abs() < 1e-4);
     }

@@ -8,8 +8,8 @@ use std::time::Duration;
 
 /// Solves `matrix` p = `ppe.rhs` into `ppe.x` with the scenario's tolerance, iteration
 /// limit and preconditioner.
-pub(super) fn solve(
-    p: &Params,
+pub(super) fn solve<V>(
+    p: &Params<V>,
     matrix: &CsrMatrix<f64>,
     ppe: &mut PpeSystem,
 ) -> Result<(PcgReport, Duration), PcgError> {

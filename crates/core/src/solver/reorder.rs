@@ -6,16 +6,16 @@
 
 use super::{Params, Particles};
 use crate::geometry::CellList;
-use glam::DVec2;
+use crate::space::Vector;
 
 /// The order (old indices, in their new places) that puts the fluid particles cell by
 /// cell, then the wall particles cell by cell: the cell list's own order
 /// ([`CellList::ordered`], cells of side `cell`), split so that fluid stays first, as the
 /// solver needs. Stable (a cell's particles keep their present order), so the order is a
 /// function of the positions and the present order only, the same on any number of threads.
-pub(super) fn cell_order(
-    cells: &mut CellList,
-    pos: &[DVec2],
+pub(super) fn cell_order<V: Vector>(
+    cells: &mut CellList<V>,
+    pos: &[V],
     n_fluid: usize,
     cell: f64,
 ) -> Vec<u32> {
@@ -26,12 +26,17 @@ pub(super) fn cell_order(
 }
 
 /// Whether the step `step` reorders (the first step of every `reorder_every`; 0 never).
-pub(super) fn due(p: &Params, step: u64) -> bool {
+pub(super) fn due<V>(p: &Params<V>, step: u64) -> bool {
     p.reorder_every > 0 && step.is_multiple_of(p.reorder_every as u64)
 }
 
 /// Puts `parts` into cell order ([`cell_order`] with cells of side `cell`).
-pub(super) fn reorder(cells: &mut CellList, parts: &mut Particles, n_fluid: usize, cell: f64) {
+pub(super) fn reorder<V: Vector>(
+    cells: &mut CellList<V>,
+    parts: &mut Particles<V>,
+    n_fluid: usize,
+    cell: f64,
+) {
     let order = cell_order(cells, &parts.pos, n_fluid, cell);
     parts.permute(&order);
 }
@@ -40,6 +45,7 @@ pub(super) fn reorder(cells: &mut CellList, parts: &mut Particles, n_fluid: usiz
 mod tests {
     use super::*;
     use crate::solver::{Kind, NO_GATE};
+    use glam::DVec2;
 
     /// The order is a permutation, fluid first, and cell by cell within the fluid and the
     /// walls; particles in one cell keep their order.
