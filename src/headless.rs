@@ -14,6 +14,7 @@ use crate::stream::{Consumer, Frame, Outcome, RunEnd};
 use crate::vtk::VtkWriter;
 use crate::wiring::Wiring;
 use anyhow::{Context, bail};
+use glam::DVec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -62,18 +63,16 @@ pub struct RunReport {
 }
 
 /// Progress on stderr: a bar on a terminal, a line every tenth of the run elsewhere (CI logs).
-struct Progress {
+struct ProgressLine {
     bar: Option<ProgressBar>,
     t0: f64,
     t1: f64,
     started: Instant,
     next_line: u32,
     steps: u64,
-    probes: crate::analysis::ProbeRecords,
-    surge: crate::analysis::BottomSurge,
 }
 
-impl Progress {
+impl ProgressLine {
     fn new(t0: f64, t1: f64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
@@ -90,18 +89,10 @@ impl Progress {
             started: Instant::now(),
             next_line: 1,
             steps: 0,
-            probes: Default::default(),
-            surge: Default::default(),
         }
     }
-}
 
-impl Consumer for Progress {
-    fn on_start(&mut self, header: &crate::stream::RunHeader) -> anyhow::Result<()> {
-        self.surge = crate::analysis::BottomSurge::for_run(header);
-        Ok(())
-    }
-    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+    fn step(&mut self, s: &StepStats) {
         self.steps += 1;
         let frac = ((s.time - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0);
         let rate = self.steps as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
@@ -122,6 +113,58 @@ impl Consumer for Progress {
                 }
             }
         }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The probes' arrival and peak, one line each, at the end of a run.
+fn print_probes(probes: &crate::analysis::ProbeRecords) {
+    for r in probes.records() {
+        let arrival = match r.arrival_s {
+            Some(t) => format!("sediment from t = {t:.3} s"),
+            None => "no sediment".to_string(),
+        };
+        eprintln!(
+            "probe {} (x = {:.3} m, y = {:.3} m): {arrival} (c ≥ {}), peak c = {:.3} at t = {:.3} s",
+            r.name,
+            r.x_m,
+            r.y_m,
+            crate::analysis::SEDIMENT_ARRIVAL_CONCENTRATION,
+            r.peak,
+            r.peak_time_s
+        );
+    }
+}
+
+/// A 2-D run's progress, and at its end the probes' and the bottom surge's records.
+struct Progress {
+    line: ProgressLine,
+    probes: crate::analysis::ProbeRecords,
+    surge: crate::analysis::BottomSurge,
+}
+
+impl Progress {
+    fn new(t0: f64, t1: f64) -> Self {
+        Self {
+            line: ProgressLine::new(t0, t1),
+            probes: Default::default(),
+            surge: Default::default(),
+        }
+    }
+}
+
+impl Consumer for Progress {
+    fn on_start(&mut self, header: &crate::stream::RunHeader) -> anyhow::Result<()> {
+        self.surge = crate::analysis::BottomSurge::for_run(header);
+        Ok(())
+    }
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.line.step(s);
         Ok(())
     }
     fn on_frame(&mut self, frame: &Frame) -> anyhow::Result<()> {
@@ -130,24 +173,8 @@ impl Consumer for Progress {
         Ok(())
     }
     fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
-        for r in self.probes.records() {
-            let arrival = match r.arrival_s {
-                Some(t) => format!("sediment from t = {t:.3} s"),
-                None => "no sediment".to_string(),
-            };
-            eprintln!(
-                "probe {} (x = {:.3} m, y = {:.3} m): {arrival} (c ≥ {}), peak c = {:.3} at t = {:.3} s",
-                r.name,
-                r.x_m,
-                r.y_m,
-                crate::analysis::SEDIMENT_ARRIVAL_CONCENTRATION,
-                r.peak,
-                r.peak_time_s
-            );
-        }
+        self.line.finish();
+        print_probes(&self.probes);
         let s = self.surge.record();
         if let Some(t) = s.bed_contact_s {
             let m = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3}"));
@@ -162,6 +189,28 @@ impl Consumer for Progress {
                 ))
             );
         }
+        Ok(())
+    }
+}
+
+/// A 3-D run's progress, and at its end the probes' records.
+struct Progress3d {
+    line: ProgressLine,
+    probes: crate::analysis::ProbeRecords,
+}
+
+impl Consumer<DVec3> for Progress3d {
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.line.step(s);
+        Ok(())
+    }
+    fn on_frame(&mut self, frame: &Frame<DVec3>) -> anyhow::Result<()> {
+        self.probes.observe(frame.time, &frame.probes);
+        Ok(())
+    }
+    fn on_end(&mut self, _end: &RunEnd<DVec3>) -> anyhow::Result<()> {
+        self.line.finish();
+        print_probes(&self.probes);
         Ok(())
     }
 }
@@ -237,6 +286,114 @@ pub fn run_with(
     Ok(RunReport { end, simulation })
 }
 
+/// The scenario `opts` names as `run` would run it (reseeded, under its scheme, refined),
+/// with its label; from the checkpoint for a resumed run.
+fn scenario_of(opts: &RunOptions) -> anyhow::Result<(String, String, Scenario)> {
+    let (text, file) = match &opts.resume {
+        Some(path) => {
+            let ck = Checkpoint::load(path)?;
+            (ck.scenario_toml, ck.scenario_file)
+        }
+        None => scenario_text(
+            &opts.scenario,
+            opts.seed,
+            opts.refine,
+            opts.scheme.as_deref(),
+        )?,
+    };
+    let scenario = Scenario::from_toml(&text, &file)?;
+    Ok((text, file, scenario))
+}
+
+/// Whether `opts` runs a 3-D scenario (`dimensions = 3`).
+pub fn is_3d(opts: &RunOptions) -> anyhow::Result<bool> {
+    if opts.resume.is_some() {
+        // A 3-D run writes no checkpoints ([`run_3d`] refuses them), so a checkpoint is 2-D.
+        return Ok(false);
+    }
+    Ok(scenario_of(opts)?.2.dimensions == 3)
+}
+
+/// `run` for a 3-D scenario: the same solver thread and stream as a 2-D run, in three
+/// dimensions, into `steps.csv`, `probes.csv`, `summary.json`, `final_state.csv` (or
+/// `last_good_state.csv`) and, with `--particles`, `particles/` (CSV with a z column).
+/// The 2-D analyses (eddies, surge, deposit), Rerun and VTK records and checkpoints are
+/// not available in 3-D yet, and asking for them is an error that says so.
+pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
+    let not_yet = |flag: &str| {
+        anyhow::anyhow!(
+            "{flag}: not available for a 3-D scenario yet (3-D runs write steps.csv, probes.csv, summary.json, final_state.csv and, with --particles, particles/)"
+        )
+    };
+    if opts.rrd.is_some() {
+        return Err(not_yet("--rrd"));
+    }
+    if opts.vtk.is_some() {
+        return Err(not_yet("--vtk"));
+    }
+    if opts.checkpoint_every.is_some() {
+        return Err(not_yet("--checkpoint-every"));
+    }
+    let (text, file, scenario) = scenario_of(opts)?;
+    let mut setup = scenario.setup_in::<DVec3>();
+    if let Some(t) = opts.until {
+        if !(t.is_finite() && t > setup.state.time) {
+            bail!(
+                "--until {t}: must be later than the start time {} s",
+                setup.state.time
+            );
+        }
+        setup.end_time = t;
+    }
+    prepare_output_dir(&opts.out)?;
+    let scenario_copy = opts.out.join(crate::replay::SCENARIO_FILE);
+    std::fs::write(&scenario_copy, &text)
+        .with_context(|| format!("cannot write {}", scenario_copy.display()))?;
+    let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
+    let out = &opts.out;
+    let mut wiring = Wiring::<DVec3>::new();
+    wiring.attach(
+        "steps.csv",
+        Box::new(StepLog::create(&out.join("steps.csv"), false)?),
+    );
+    wiring.attach(
+        "probes.csv",
+        Box::new(ProbeLog::create(&out.join("probes.csv"), false)?),
+    );
+    wiring.attach(
+        "summary.json",
+        Box::new(crate::output::Summary3dWriter::new(
+            out,
+            &scenario.name,
+            &file,
+            threads,
+        )),
+    );
+    if opts.particle_frames {
+        let writer = ParticleFrames::create(&out.join("particles"), None)?;
+        wiring.attach("particles/", Box::new(writer));
+    }
+    if opts.progress {
+        let progress = Progress3d {
+            line: ProgressLine::new(setup.state.time, setup.end_time),
+            probes: Default::default(),
+        };
+        wiring.attach("progress", Box::new(progress));
+    }
+    let stop = opts
+        .stop
+        .clone()
+        .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
+    let sim = Simulation::new(setup);
+    let (stream, consumers) = wiring.finish();
+    let (_, end) = sim
+        .spawn(stream, stop, opts.threads)
+        .join()
+        .map_err(|_| anyhow::anyhow!("the solver thread panicked"))?;
+    consumers.join()?;
+    Ok(end)
+}
+
 /// A scenario ready to run: its text and label, the parsed scenario, and its setup with
 /// the options' seed, checkpoint and end time applied.
 struct LoadedRun {
@@ -305,6 +462,7 @@ fn load(opts: &RunOptions) -> anyhow::Result<LoadedRun> {
         }
     };
     let scenario = Scenario::from_toml(&text, &file)?;
+    scenario.require_2d(&file, "this command")?;
     let mut setup = scenario.setup();
     let time_origin = setup.state.time;
     if let Some((state, end_time)) = resumed {
@@ -406,7 +564,7 @@ fn attach_outputs(
 }
 
 /// The run's outcome as a process result: a failed run is an error.
-pub fn outcome_result(end: &RunEnd, out: &std::path::Path) -> anyhow::Result<()> {
+pub fn outcome_result<V>(end: &RunEnd<V>, out: &std::path::Path) -> anyhow::Result<()> {
     match &end.outcome {
         Outcome::Completed => Ok(()),
         Outcome::Stopped { reason } => bail!(

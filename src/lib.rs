@@ -14,7 +14,7 @@
 
 pub use sediment_mps_core::{
     analysis, checkpoint, geometry, kernel, linalg, mixture, operators, pipeline, scenario, schema,
-    simulation, solver, stream, validation,
+    simulation, solver, space, stream, validation,
 };
 pub use sediment_mps_render as render;
 

@@ -414,18 +414,26 @@ fn real_main() -> anyhow::Result<()> {
                 Some(k) => (sc.refined(k, &file)?, format!("{file} with --refine {k}")),
                 None => (sc, file),
             };
-            let setup = sc.setup();
-            let p = &setup.state.particles;
             use sediment_mps::solver::Kind;
+            let kinds = [Kind::Liquid, Kind::Solid, Kind::Wall];
+            let counts = if sc.dimensions == 3 {
+                let p = sc.setup_in::<glam::DVec3>().state.particles;
+                kinds.map(|k| p.count(k))
+            } else {
+                let p = sc.setup().state.particles;
+                kinds.map(|k| p.count(k))
+            };
+            let count = |k: Kind| counts[k as usize];
             use std::fmt::Write;
             let mut out = String::new();
             writeln!(
                 out,
-                "{file}: {:?} is valid: {} liquid, {} solid, {} wall particles",
+                "{file}: {:?} is valid ({}-D): {} liquid, {} solid, {} wall particles",
                 sc.name,
-                p.count(Kind::Liquid),
-                p.count(Kind::Solid),
-                p.count(Kind::Wall)
+                sc.dimensions,
+                count(Kind::Liquid),
+                count(Kind::Solid),
+                count(Kind::Wall)
             )?;
             let (text, label) = Scenario::load_text(scenario.as_deref().unwrap_or(DEFAULT))?;
             writeln!(out, "numerical settings (field = value  [source]):")?;
@@ -554,8 +562,18 @@ fn run(args: RunArgs) -> anyhow::Result<()> {
         particle_frames: particles,
         ..run_options(scenario, &out, flags)
     };
+    if headless::is_3d(&opts)? {
+        let end = headless::run_3d(&opts)?;
+        report_end(&end, &out);
+        return headless::outcome_result(&end, &out);
+    }
     let report = headless::run(&opts)?;
-    let end = &report.end;
+    report_end(&report.end, &out);
+    headless::outcome_result(&report.end, &out)
+}
+
+/// The one line a finished run prints.
+fn report_end<V>(end: &sediment_mps::stream::RunEnd<V>, out: &std::path::Path) {
     eprintln!(
         "{} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step); outputs in {}",
         end.steps,
@@ -564,7 +582,6 @@ fn run(args: RunArgs) -> anyhow::Result<()> {
         end.timings.ms_per_step,
         out.display()
     );
-    headless::outcome_result(end, &out)
 }
 
 /// `--jobs N`, or one per core.

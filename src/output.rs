@@ -7,6 +7,7 @@ use crate::analysis::{
 };
 use crate::schema::{Field, FieldValues, TextFormat};
 use crate::solver::StepStats;
+use crate::space::Vector;
 use crate::stream::{Consumer, Frame, Outcome, PressureSample, RunEnd, RunHeader};
 use anyhow::Context;
 use glam::DVec2;
@@ -222,7 +223,7 @@ impl StepLog {
     }
 }
 
-impl Consumer for StepLog {
+impl<V: Vector> Consumer<V> for StepLog {
     fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
         writeln!(
             self.out,
@@ -241,12 +242,12 @@ impl Consumer for StepLog {
         )
         .with_context(|| format!("cannot write {}", self.path.display()))
     }
-    fn on_frame(&mut self, _frame: &Frame) -> anyhow::Result<()> {
+    fn on_frame(&mut self, _frame: &Frame<V>) -> anyhow::Result<()> {
         self.out
             .flush()
             .with_context(|| format!("cannot write {}", self.path.display()))
     }
-    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
+    fn on_end(&mut self, _end: &RunEnd<V>) -> anyhow::Result<()> {
         self.out
             .flush()
             .with_context(|| format!("cannot write {}", self.path.display()))
@@ -272,8 +273,8 @@ impl ProbeLog {
     }
 }
 
-impl Consumer for ProbeLog {
-    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+impl<V: Vector> Consumer<V> for ProbeLog {
+    fn on_frame(&mut self, f: &Frame<V>) -> anyhow::Result<()> {
         let ctx = || format!("cannot write {}", self.path.display());
         if !self.header_written {
             let names: Vec<String> = f.probes.iter().map(|p| format!("c_{}", p.name)).collect();
@@ -574,19 +575,20 @@ impl Consumer for DepositLog {
 
 /// Writes one frame's particles as CSV: an id, then the columns of every field of the
 /// particle schema ([`Field::ALL`]), in its order and text format.
-pub fn write_particles_csv(path: &Path, f: &Frame) -> anyhow::Result<()> {
+pub fn write_particles_csv<V: Vector>(path: &Path, f: &Frame<V>) -> anyhow::Result<()> {
     let mut out = create(path)?;
     let ctx = || format!("cannot write {}", path.display());
     writeln!(out, "# t = {} s, step {}", f.time, f.step).with_context(ctx)?;
     let mut header = String::from("id");
     for field in Field::ALL {
-        for c in field.columns() {
+        for c in field.columns_in(V::DIM) {
             header.push(',');
             header.push_str(c);
         }
     }
     writeln!(out, "{header}").with_context(ctx)?;
-    let columns: Vec<(Field, FieldValues)> = Field::ALL.iter().map(|&k| (k, f.values(k))).collect();
+    let columns: Vec<(Field, FieldValues<V>)> =
+        Field::ALL.iter().map(|&k| (k, f.values(k))).collect();
     let mut line = String::new();
     for i in 0..f.pos.len() {
         line.clear();
@@ -872,6 +874,116 @@ impl Consumer for SummaryWriter {
     }
 }
 
+/// What `summary.json` says of a 3-D run: the run itself, its particles, PPE and timings,
+/// and its probes (the 2-D analyses of [`Summary`] are not made in 3-D yet).
+#[derive(Serialize)]
+pub struct Summary3d<'a> {
+    pub program: &'static str,
+    pub version: &'static str,
+    pub scenario: &'a str,
+    pub scenario_file: &'a str,
+    pub dimensions: u32,
+    pub threads: usize,
+    #[serde(flatten)]
+    pub outcome: &'a Outcome,
+    pub steps: u64,
+    pub end_time_s: f64,
+    pub wall_seconds: f64,
+    pub particles: Counts,
+    pub ppe_iterations_mean: f64,
+    pub ppe_iterations_max: usize,
+    pub timings: &'a crate::pipeline::TimingReport,
+    pub probes: &'a [crate::analysis::ProbeRecord],
+    pub peak_memory_mib: Option<f64>,
+}
+
+/// At the end of a 3-D run: `summary.json` ([`Summary3d`]) and the particles of the last
+/// state (`final_state.csv`) or, for a failed run, of the last good one
+/// (`last_good_state.csv`), with a z column.
+pub struct Summary3dWriter {
+    dir: PathBuf,
+    scenario: String,
+    scenario_file: String,
+    threads: usize,
+    last_frame: Option<Arc<Frame<glam::DVec3>>>,
+    counts: Counts,
+    iter_sum: u64,
+    iter_max: usize,
+    steps: u64,
+    probes: crate::analysis::ProbeRecords,
+}
+
+impl Summary3dWriter {
+    pub fn new(dir: &Path, scenario: &str, scenario_file: &str, threads: usize) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            scenario: scenario.to_string(),
+            scenario_file: scenario_file.to_string(),
+            threads,
+            last_frame: None,
+            counts: Counts::default(),
+            iter_sum: 0,
+            iter_max: 0,
+            steps: 0,
+            probes: Default::default(),
+        }
+    }
+}
+
+impl Consumer<glam::DVec3> for Summary3dWriter {
+    fn on_start(&mut self, header: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
+        self.counts = Counts {
+            liquid: header.liquid,
+            solid: header.solid,
+            wall: header.wall,
+        };
+        Ok(())
+    }
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.iter_sum += s.ppe_iterations as u64;
+        self.iter_max = self.iter_max.max(s.ppe_iterations);
+        self.steps += 1;
+        Ok(())
+    }
+    fn on_frame(&mut self, f: &Frame<glam::DVec3>) -> anyhow::Result<()> {
+        self.probes.observe(f.time, &f.probes);
+        self.last_frame = Some(Arc::new(f.clone()));
+        Ok(())
+    }
+    fn on_end(&mut self, end: &RunEnd<glam::DVec3>) -> anyhow::Result<()> {
+        let summary = Summary3d {
+            program: env!("CARGO_PKG_NAME"),
+            version: env!("CARGO_PKG_VERSION"),
+            scenario: &self.scenario,
+            scenario_file: &self.scenario_file,
+            dimensions: 3,
+            threads: self.threads,
+            outcome: &end.outcome,
+            steps: end.steps,
+            end_time_s: end.time,
+            wall_seconds: end.wall_seconds,
+            particles: self.counts,
+            ppe_iterations_mean: self.iter_sum as f64 / self.steps.max(1) as f64,
+            ppe_iterations_max: self.iter_max,
+            timings: &end.timings,
+            probes: self.probes.records(),
+            peak_memory_mib: peak_memory_mib(),
+        };
+        let path = self.dir.join("summary.json");
+        let mut out = create(&path)?;
+        serde_json::to_writer_pretty(&mut out, &summary)?;
+        writeln!(out)?;
+        out.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        if let Some(f) = &end.last_good {
+            write_particles_csv(&self.dir.join("last_good_state.csv"), f)?;
+        } else if let Some(f) = &self.last_frame {
+            write_particles_csv(&self.dir.join("final_state.csv"), f)?;
+        }
+        Ok(())
+    }
+}
+
 /// `particles/frame_NNNNN.csv`: every particle of every frame (for ParaView's CSV reader,
 /// numpy or a spreadsheet).
 pub struct ParticleFrames {
@@ -915,8 +1027,8 @@ impl ParticleFrames {
     }
 }
 
-impl Consumer for ParticleFrames {
-    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+impl<V: Vector> Consumer<V> for ParticleFrames {
+    fn on_frame(&mut self, f: &Frame<V>) -> anyhow::Result<()> {
         write_particles_csv(&self.dir.join(format!("frame_{:05}.csv", self.count)), f)?;
         self.count += 1;
         Ok(())

@@ -2,8 +2,10 @@
 //! and the window alike: each consumer is named (for error messages), attached with a
 //! bounded queue of every message, and joined at the end with its error, if any.
 
+use crate::space::Vector;
 use crate::stream::{Broadcaster, Consumer, Delivery};
 use anyhow::Context;
+use glam::DVec2;
 use std::thread::JoinHandle;
 
 /// Messages a consumer may fall behind the solver before the solver waits for it.
@@ -11,23 +13,31 @@ pub const QUEUE: usize = 256;
 
 /// A stream being wired: the broadcaster the solver will publish into, and the
 /// consumers attached to it so far.
-#[derive(Default)]
-pub struct Wiring {
-    stream: Broadcaster,
+pub struct Wiring<V = DVec2> {
+    stream: Broadcaster<V>,
     attached: Vec<(String, JoinHandle<anyhow::Result<()>>)>,
+}
+
+impl<V> Default for Wiring<V> {
+    fn default() -> Self {
+        Self {
+            stream: Broadcaster::default(),
+            attached: Vec::new(),
+        }
+    }
 }
 
 /// The consumers of a running stream, to wait for once the solver is done.
 pub struct Attached(Vec<(String, JoinHandle<anyhow::Result<()>>)>);
 
-impl Wiring {
+impl<V: Vector> Wiring<V> {
     pub fn new() -> Self {
         Self::default()
     }
 
     /// Attaches `consumer` for every message (nothing is lost; a slow consumer holds the
     /// solver up by at most [`QUEUE`] messages). `name` appears in its errors.
-    pub fn attach(&mut self, name: &str, consumer: Box<dyn Consumer>) {
+    pub fn attach(&mut self, name: &str, consumer: Box<dyn Consumer<V>>) {
         let handle = self
             .stream
             .attach(name, consumer, Delivery::Every { capacity: QUEUE });
@@ -35,7 +45,7 @@ impl Wiring {
     }
 
     /// The stream for the solver, and the consumers to join after it.
-    pub fn finish(self) -> (Broadcaster, Attached) {
+    pub fn finish(self) -> (Broadcaster<V>, Attached) {
         (self.stream, Attached(self.attached))
     }
 }

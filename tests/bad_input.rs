@@ -257,11 +257,12 @@ fn an_interface_block_puts_the_other_phase_above_its_cosine_and_bad_ones_are_nam
 fn particle_counts_come_before_allocation_and_too_large_cases_are_refused() {
     for (name, text) in sediment_mps::scenario::BUILTIN {
         let sc = Scenario::from_toml(text, name).unwrap();
-        assert_eq!(
-            sc.particle_count(),
-            sc.setup().state.particles.len() as f64,
-            "{name}"
-        );
+        let made = if sc.dimensions == 3 {
+            sc.setup_in::<glam::DVec3>().state.particles.len()
+        } else {
+            sc.setup().state.particles.len()
+        };
+        assert_eq!(sc.particle_count(), made as f64, "{name}");
     }
     let dir = std::env::temp_dir().join(format!("sediment-mps-huge-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -70,6 +70,7 @@ impl Default for ViewOptions {
 /// (`--seed`, `--refine`).
 fn load_scenario(spec: &str, seed: Option<u64>, refine: Option<u32>) -> anyhow::Result<Scenario> {
     let (s, file) = Scenario::load(spec)?;
+    s.require_2d(&file, "the window")?;
     let s = match seed {
         Some(seed) => s.with_seed(seed, &file)?,
         None => s,
@@ -396,6 +397,7 @@ impl ViewerApp {
             name: n.clone(),
             x: at.x,
             y: at.y,
+            z: None,
         };
         self.session.control.add_probe(probe.clone());
         self.added_probes.push(probe);

@@ -3,7 +3,9 @@
 //! bit for bit as the run that wrote it would have.
 
 use crate::solver::State;
+use crate::space::Vector;
 use anyhow::{Context, bail};
+use glam::DVec2;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -13,7 +15,8 @@ const FORMAT: &str = "sediment-mps checkpoint";
 const FORMAT_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Checkpoint {
+#[serde(bound(deserialize = "V: Vector"))]
+pub struct Checkpoint<V = DVec2> {
     pub format: String,
     pub format_version: u32,
     pub program_version: String,
@@ -22,7 +25,7 @@ pub struct Checkpoint {
     pub scenario_toml: String,
     /// The end time the interrupted run had.
     pub end_time: f64,
-    pub state: State,
+    pub state: State<V>,
     /// FNV-1a 64 of the state's JSON, to tell a damaged file.
     pub checksum: String,
 }
@@ -49,7 +52,7 @@ pub struct CheckpointPlan {
 
 impl CheckpointPlan {
     /// Writes `state` as `<dir>/<name>`, atomically (temporary file, then rename).
-    pub fn write(&self, state: &State, name: &str) -> anyhow::Result<PathBuf> {
+    pub fn write<V: Vector>(&self, state: &State<V>, name: &str) -> anyhow::Result<PathBuf> {
         std::fs::create_dir_all(&self.dir)
             .with_context(|| format!("cannot create {}", self.dir.display()))?;
         let state_json = serde_json::to_vec(state)?;
@@ -73,8 +76,15 @@ impl CheckpointPlan {
 }
 
 impl Checkpoint {
-    /// Reads and checks a checkpoint file: format, version and checksum.
+    /// Reads and checks a 2-D checkpoint file: format, version and checksum.
     pub fn load(path: &Path) -> anyhow::Result<Checkpoint> {
+        Self::load_in(path)
+    }
+}
+
+impl<V: Vector> Checkpoint<V> {
+    /// Reads and checks a checkpoint file of `V`'s dimensions.
+    pub fn load_in(path: &Path) -> anyhow::Result<Checkpoint<V>> {
         let bytes = std::fs::read(path)
             .with_context(|| format!("cannot read the checkpoint {}", path.display()))?;
         let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
@@ -102,7 +112,7 @@ impl Checkpoint {
                 env!("CARGO_PKG_VERSION")
             );
         }
-        let mut ck: Checkpoint = serde_json::from_value(value)
+        let mut ck: Checkpoint<V> = serde_json::from_value(value)
             .map_err(|e| anyhow::anyhow!("{}: the checkpoint is damaged ({e})", path.display()))?;
         if fnv1a(&serde_json::to_vec(&ck.state)?) != ck.checksum {
             bail!(

@@ -5,6 +5,7 @@
 use crate::pipeline::{Stage, StageTimers};
 use crate::scenario::Scenario;
 use crate::solver::{Solver, SolverError};
+use crate::space::Vector;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -38,6 +39,8 @@ pub struct StageProfile {
 #[derive(Clone, Debug, Serialize)]
 pub struct ProfileReport {
     pub scenario: String,
+    /// 2 or 3.
+    pub dimensions: usize,
     pub threads: usize,
     /// Simulated time of the first timed step.
     pub from_time: f64,
@@ -60,7 +63,19 @@ pub struct ProfileReport {
 /// Runs `scenario` to `opts.from` untimed, then times `opts.steps` steps stage by stage.
 /// Runs on the calling thread's rayon pool.
 pub fn profile(scenario: &Scenario, opts: &ProfileOptions) -> Result<ProfileReport, SolverError> {
-    let setup = scenario.setup();
+    if scenario.dimensions == 3 {
+        profile_in::<glam::DVec3>(scenario, opts)
+    } else {
+        profile_in::<glam::DVec2>(scenario, opts)
+    }
+}
+
+/// [`profile`] in `V`'s dimensions (the scenario's).
+fn profile_in<V: Vector>(
+    scenario: &Scenario,
+    opts: &ProfileOptions,
+) -> Result<ProfileReport, SolverError> {
+    let setup = scenario.setup_in::<V>();
     let mut params = setup.params;
     if let Some(k) = opts.reorder_every {
         params.reorder_every = k;
@@ -109,6 +124,7 @@ pub fn profile(scenario: &Scenario, opts: &ProfileOptions) -> Result<ProfileRepo
         .unwrap_or_else(|| "none".into());
     Ok(ProfileReport {
         scenario: scenario.name.clone(),
+        dimensions: V::DIM,
         threads: rayon::current_num_threads(),
         from_time,
         steps: opts.steps,
@@ -147,9 +163,10 @@ impl ProfileReport {
     /// The report as a plain-text table.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "{}: {} steps from t = {:.4} s on {} thread(s), {:.0} particles, {:.0} PPE unknowns, \
+            "{} ({}-D): {} steps from t = {:.4} s on {} thread(s), {:.0} particles, {:.0} PPE unknowns, \
              {:.1} PCG iterations per step ({})\n",
             self.scenario,
+            self.dimensions,
             self.steps,
             self.from_time,
             self.threads,

@@ -4,6 +4,7 @@
 //! here (and in the two `match`es below, which the compiler checks) and nowhere else.
 
 use crate::solver::{Kind, Particles};
+use crate::space::Vector;
 use crate::stream::Frame;
 use glam::DVec2;
 
@@ -28,7 +29,7 @@ pub enum Field {
 pub enum FieldType {
     /// Liquid, solid or wall ([`Kind`]).
     Phase,
-    /// Two components (x, y).
+    /// Two components (x, y), three in 3-D (x, y, z).
     Vector,
     Scalar,
     /// Yes or no.
@@ -46,18 +47,18 @@ pub enum TextFormat {
 
 /// A field's values in a frame.
 #[derive(Clone, Copy, Debug)]
-pub enum FieldValues<'a> {
+pub enum FieldValues<'a, V = DVec2> {
     Phase(&'a [Kind]),
-    Vector(&'a [DVec2]),
+    Vector(&'a [V]),
     Scalar(&'a [f64]),
     Flag(&'a [bool]),
 }
 
 /// A field's values in a frame, to fill.
 #[derive(Debug)]
-pub enum FieldValuesMut<'a> {
+pub enum FieldValuesMut<'a, V = DVec2> {
     Phase(&'a mut Vec<Kind>),
-    Vector(&'a mut Vec<DVec2>),
+    Vector(&'a mut Vec<V>),
     Scalar(&'a mut Vec<f64>),
     Flag(&'a mut Vec<bool>),
 }
@@ -88,9 +89,19 @@ impl Field {
         self.spec().2
     }
 
-    /// The CSV column names: one per component, with the unit.
+    /// The CSV column names of a 2-D frame: one per component, with the unit.
     pub fn columns(self) -> &'static [&'static str] {
-        self.spec().3
+        self.columns_in(2)
+    }
+
+    /// The CSV column names in `dim` dimensions: a vector's z component (`z_m`, `w_m_s`)
+    /// in 3-D only, so 2-D files keep their columns.
+    pub fn columns_in(self, dim: usize) -> &'static [&'static str] {
+        match (self, dim) {
+            (Field::Position, 3) => &["x_m", "y_m", "z_m"],
+            (Field::Velocity, 3) => &["u_m_s", "v_m_s", "w_m_s"],
+            _ => self.spec().3,
+        }
     }
 
     pub fn text_format(self) -> TextFormat {
@@ -139,7 +150,7 @@ impl Field {
             return Some((Field::Phase, 0));
         }
         Field::ALL.iter().find_map(|&f| {
-            f.columns()
+            f.columns_in(3)
                 .iter()
                 .position(|&c| c == column)
                 .map(|k| (f, k))
@@ -163,19 +174,19 @@ macro_rules! field_arrays {
     };
 }
 
-impl Frame {
+impl<V: Vector> Frame<V> {
     /// The values of `field`, one per particle.
-    pub fn values(&self, field: Field) -> FieldValues<'_> {
+    pub fn values(&self, field: Field) -> FieldValues<'_, V> {
         field_arrays!(field, FieldValues, &self)
     }
 
     /// The values of `field`, to fill (the CSV reader).
-    pub fn values_mut(&mut self, field: Field) -> FieldValuesMut<'_> {
+    pub fn values_mut(&mut self, field: Field) -> FieldValuesMut<'_, V> {
         field_arrays!(field, FieldValuesMut, &mut self)
     }
 
     /// A frame without particles or probes, to fill field by field.
-    pub fn empty(time: f64, step: u64) -> Frame {
+    pub fn empty(time: f64, step: u64) -> Frame<V> {
         Frame {
             time,
             step,
@@ -200,7 +211,7 @@ impl Frame {
 
     /// The solver's particles copied field by field in id order, with their body indices
     /// (the probes and the bodies' states are left empty).
-    pub fn from_particles(time: f64, step: u64, p: &Particles) -> Frame {
+    pub fn from_particles(time: f64, step: u64, p: &Particles<V>) -> Frame<V> {
         // The frame lists the particles in id order, whatever order the solver keeps them in.
         let sorted;
         let p = if p.is_in_id_order() {
@@ -228,14 +239,14 @@ impl Frame {
     }
 }
 
-impl Particles {
+impl<V: Vector> Particles<V> {
     /// The solver's array of `field`.
-    pub fn values(&self, field: Field) -> FieldValues<'_> {
+    pub fn values(&self, field: Field) -> FieldValues<'_, V> {
         field_arrays!(field, FieldValues, &self)
     }
 }
 
-impl FieldValues<'_> {
+impl<V: Vector> FieldValues<'_, V> {
     pub fn len(&self) -> usize {
         match self {
             FieldValues::Phase(v) => v.len(),
@@ -249,13 +260,20 @@ impl FieldValues<'_> {
         self.len() == 0
     }
 
-    /// Particle `i`'s components as numbers (phase: 0 liquid, 1 solid, 2 wall; flag: 0 or 1).
-    pub fn components(&self, i: usize) -> ([f64; 2], usize) {
+    /// Particle `i`'s components as numbers (phase: 0 liquid, 1 solid, 2 wall; flag: 0 or
+    /// 1), and how many there are (a vector's: its dimensions).
+    pub fn components(&self, i: usize) -> ([f64; 3], usize) {
         match self {
-            FieldValues::Phase(v) => ([v[i] as u8 as f64, 0.0], 1),
-            FieldValues::Vector(v) => ([v[i].x, v[i].y], 2),
-            FieldValues::Scalar(v) => ([v[i], 0.0], 1),
-            FieldValues::Flag(v) => ([f64::from(u8::from(v[i])), 0.0], 1),
+            FieldValues::Phase(v) => ([v[i] as u8 as f64, 0.0, 0.0], 1),
+            FieldValues::Vector(v) => {
+                let mut c = [0.0; 3];
+                for (k, c) in c.iter_mut().enumerate().take(V::DIM) {
+                    *c = v[i].axis(k);
+                }
+                (c, V::DIM)
+            }
+            FieldValues::Scalar(v) => ([v[i], 0.0, 0.0], 1),
+            FieldValues::Flag(v) => ([f64::from(u8::from(v[i])), 0.0, 0.0], 1),
         }
     }
 }
@@ -307,10 +325,19 @@ mod tests {
         for field in Field::ALL {
             assert_eq!(f.values(field).len(), 2, "{field:?}");
         }
-        assert_eq!(f.values(Field::Velocity).components(0), ([1.0, -2.0], 2));
-        assert_eq!(f.values(Field::Pressure).components(1), ([5.0, 0.0], 1));
-        assert_eq!(f.values(Field::Phase).components(1), ([2.0, 0.0], 1));
-        assert_eq!(f.values(Field::FreeSurface).components(0), ([1.0, 0.0], 1));
+        assert_eq!(
+            f.values(Field::Velocity).components(0),
+            ([1.0, -2.0, 0.0], 2)
+        );
+        assert_eq!(
+            f.values(Field::Pressure).components(1),
+            ([5.0, 0.0, 0.0], 1)
+        );
+        assert_eq!(f.values(Field::Phase).components(1), ([2.0, 0.0, 0.0], 1));
+        assert_eq!(
+            f.values(Field::FreeSurface).components(0),
+            ([1.0, 0.0, 0.0], 1)
+        );
         assert_eq!(f.kind, vec![Kind::Solid, Kind::Wall]);
     }
 }

@@ -5,6 +5,7 @@
 use crate::checkpoint::CheckpointPlan;
 use crate::scenario::{PressureProbe, Probe, Setup};
 use crate::solver::{Kind, Solver, State};
+use crate::space::Vector;
 use crate::stream::{
     Broadcaster, Consumer, Delivery, Frame, Message, Outcome, PressureSample, ProbeSample, RunEnd,
     RunHeader,
@@ -108,7 +109,7 @@ impl RunControl {
 }
 
 /// A snapshot of `state` with the probe readings and the bodies' states.
-pub fn make_frame(solver: &Solver, state: &State, probes: &[Probe]) -> Frame {
+pub fn make_frame<V: Vector>(solver: &Solver<V>, state: &State<V>, probes: &[Probe]) -> Frame<V> {
     let mut frame = Frame::from_particles(state.time, state.step, &state.particles);
     frame.bodies = state.bodies.clone();
     frame.probes = probes
@@ -117,10 +118,19 @@ pub fn make_frame(solver: &Solver, state: &State, probes: &[Probe]) -> Frame {
             name: pr.name.clone(),
             x: pr.x,
             y: pr.y,
-            concentration: solver.concentration_at_point(state, DVec2::new(pr.x, pr.y)),
+            concentration: solver.concentration_at_point(state, probe_point(pr, &solver.params)),
         })
         .collect();
     frame
+}
+
+/// A probe's point: (x, y), and in 3-D its z (the tank's mid-breadth by default, the
+/// middle of the particles' domain along z).
+fn probe_point<V: Vector>(pr: &Probe, p: &crate::solver::Params<V>) -> V {
+    let mid = 0.5 * (p.domain[0].axis(V::DIM - 1) + p.domain[1].axis(V::DIM - 1));
+    let z = pr.z.unwrap_or(mid);
+    let at = [pr.x, pr.y, z];
+    V::from_axes(|k| at[k])
 }
 
 /// The wall pressure at a probe ([`PressureProbe`]): the mean pressure of the wall particles
@@ -128,7 +138,11 @@ pub fn make_frame(solver: &Solver, state: &State, probes: &[Probe]) -> Frame {
 /// with its body. The pressures are those the correction used: as solved with the fluid
 /// (`wall_pressure = "solved"`, the default) or extrapolated from it. 0 where no wall
 /// particle is in reach.
-pub fn pressure_probe_reading(solver: &Solver, state: &State, probe: &PressureProbe) -> f64 {
+pub fn pressure_probe_reading<V: Vector>(
+    solver: &Solver<V>,
+    state: &State<V>,
+    probe: &PressureProbe,
+) -> f64 {
     let p = &solver.params;
     let body = match &probe.body {
         Some(name) => match p.bodies.iter().position(|b| &b.name == name) {
@@ -137,7 +151,8 @@ pub fn pressure_probe_reading(solver: &Solver, state: &State, probe: &PressurePr
         },
         None => crate::solver::NO_BODY,
     };
-    let mut x = DVec2::new(probe.x, probe.y);
+    // Wall pressure probes are 2-D only (the scenario check refuses them in 3-D).
+    let mut x = V::from_axes(|k| [probe.x, probe.y, 0.0][k]);
     if body != crate::solver::NO_BODY {
         let (spec, st) = (&p.bodies[body as usize], &state.bodies[body as usize]);
         x = crate::solver::bodies::place(x, spec.centre, st.displacement, st.angle);
@@ -157,13 +172,14 @@ pub fn pressure_probe_reading(solver: &Solver, state: &State, probe: &PressurePr
     if n == 0 { 0.0 } else { sum / n as f64 }
 }
 
-/// One run of the solver from a scenario's setup to `end_time`.
-pub struct Simulation {
+/// One run of the solver from a scenario's setup to `end_time`, in 2-D (`Simulation`) or
+/// 3-D (`Simulation<DVec3>`).
+pub struct Simulation<V: Vector = DVec2> {
     /// The scenario's name and its tank's inner size (m), for the run header.
     pub name: String,
-    pub tank: DVec2,
-    pub solver: Solver,
-    pub state: State,
+    pub tank: V,
+    pub solver: Solver<V>,
+    pub state: State<V>,
     pub probes: Vec<Probe>,
     /// Wall pressure probes, read after every step.
     pub pressure_probes: Vec<PressureProbe>,
@@ -190,8 +206,8 @@ pub fn frame_at_start(time_origin: f64, interval: f64, start: f64) -> bool {
     start >= time_origin + mark as f64 * interval - 1e-6 * interval
 }
 
-impl Simulation {
-    pub fn new(setup: Setup) -> Self {
+impl<V: Vector> Simulation<V> {
+    pub fn new(setup: Setup<V>) -> Self {
         let time_origin = setup.state.time;
         Self {
             name: setup.name,
@@ -209,22 +225,26 @@ impl Simulation {
 
     /// Runs to the end time (or until `stop` is set), publishing into `out`. Frames come at
     /// t_start + k · interval: the first step that reaches each such time publishes one.
-    pub fn run(&mut self, out: &mut Broadcaster, stop: &AtomicBool) -> Arc<RunEnd> {
+    pub fn run(&mut self, out: &mut Broadcaster<V>, stop: &AtomicBool) -> Arc<RunEnd<V>> {
         self.run_inner(out, stop, None)
     }
 
     /// [`Simulation::run`], steered by `control` (pause, single steps, pacing, new probes).
-    pub fn run_controlled(&mut self, out: &mut Broadcaster, control: &RunControl) -> Arc<RunEnd> {
+    pub fn run_controlled(
+        &mut self,
+        out: &mut Broadcaster<V>,
+        control: &RunControl,
+    ) -> Arc<RunEnd<V>> {
         self.run_inner(out, &control.stop, Some(control))
     }
 
     // Over 100 lines: the solver thread's loop: control, stepping, blow-up checks and the stream in the order they happen each step; split, its state would have to travel between the pieces.
     fn run_inner(
         &mut self,
-        out: &mut Broadcaster,
+        out: &mut Broadcaster<V>,
         stop: &AtomicBool,
         control: Option<&RunControl>,
-    ) -> Arc<RunEnd> {
+    ) -> Arc<RunEnd<V>> {
         let mut pace = None;
         let mut force_frame = false;
         let started = Instant::now();
@@ -369,7 +389,7 @@ impl Simulation {
     }
 
     /// The run header: what the consumers need before the first frame.
-    pub fn header(&self) -> RunHeader {
+    pub fn header(&self) -> RunHeader<V> {
         let p = &self.state.particles;
         RunHeader {
             scenario: self.name.clone(),
@@ -394,7 +414,7 @@ impl Simulation {
         }
     }
 
-    fn publish_frame(&self, out: &mut Broadcaster) {
+    fn publish_frame(&self, out: &mut Broadcaster<V>) {
         out.publish(Message::Frame(Arc::new(make_frame(
             &self.solver,
             &self.state,
@@ -405,20 +425,20 @@ impl Simulation {
     /// Runs on a thread of its own ("the solver thread"); the handle gives the simulation back.
     pub fn spawn(
         self,
-        out: Broadcaster,
+        out: Broadcaster<V>,
         stop: Arc<AtomicBool>,
         threads: Option<usize>,
-    ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
+    ) -> JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)> {
         self.spawn_with(out, threads, move |sim, out| sim.run(out, &stop))
     }
 
     /// [`Simulation::spawn`], steered by `control`.
     pub fn spawn_controlled(
         self,
-        out: Broadcaster,
+        out: Broadcaster<V>,
         control: Arc<RunControl>,
         threads: Option<usize>,
-    ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
+    ) -> JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)> {
         self.spawn_with(out, threads, move |sim, out| {
             sim.run_controlled(out, &control)
         })
@@ -426,10 +446,10 @@ impl Simulation {
 
     fn spawn_with(
         mut self,
-        mut out: Broadcaster,
+        mut out: Broadcaster<V>,
         threads: Option<usize>,
-        run: impl FnOnce(&mut Simulation, &mut Broadcaster) -> Arc<RunEnd> + Send + 'static,
-    ) -> JoinHandle<(Simulation, Arc<RunEnd>)> {
+        run: impl FnOnce(&mut Simulation<V>, &mut Broadcaster<V>) -> Arc<RunEnd<V>> + Send + 'static,
+    ) -> JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)> {
         std::thread::Builder::new()
             .name("solver".into())
             .spawn(move || {
@@ -454,10 +474,10 @@ impl Simulation {
     /// Runs to the end on a solver thread with `threads`
     /// rayon threads, waits for it, and keeps every frame in memory: for tests and studies
     /// that read a whole run at once.
-    pub fn run_collecting(self, threads: usize) -> CollectedRun {
+    pub fn run_collecting(self, threads: usize) -> CollectedRun<V> {
         let frames = Arc::new(Mutex::new(Vec::new()));
         let pressures = Arc::new(Mutex::new(Vec::new()));
-        let mut stream = Broadcaster::new();
+        let mut stream = Broadcaster::<V>::new();
         let collector = stream.attach(
             "collect",
             Box::new(Collect(frames.clone(), pressures.clone())),
@@ -483,20 +503,20 @@ impl Simulation {
 }
 
 /// A whole run held in memory ([`Simulation::run_collecting`]).
-pub struct CollectedRun {
-    pub sim: Simulation,
-    pub end: Arc<RunEnd>,
-    pub frames: Vec<Arc<Frame>>,
+pub struct CollectedRun<V: Vector = DVec2> {
+    pub sim: Simulation<V>,
+    pub end: Arc<RunEnd<V>>,
+    pub frames: Vec<Arc<Frame<V>>>,
     /// The pressure probes' readings after every step.
     pub pressures: Vec<PressureSample>,
 }
 
 type Shared<T> = Arc<Mutex<Vec<T>>>;
 
-struct Collect(Shared<Arc<Frame>>, Shared<PressureSample>);
+struct Collect<V>(Shared<Arc<Frame<V>>>, Shared<PressureSample>);
 
-impl Consumer for Collect {
-    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+impl<V: Vector> Consumer<V> for Collect<V> {
+    fn on_frame(&mut self, f: &Frame<V>) -> anyhow::Result<()> {
         self.0.lock().unwrap().push(Arc::new(f.clone()));
         Ok(())
     }

@@ -12,6 +12,7 @@
 use crate::pipeline::TimingReport;
 use crate::scenario::{PressureProbe, Probe};
 use crate::solver::{BodyState, Kind, Params, StepStats};
+use crate::space::Vector;
 use glam::DVec2;
 use serde::Serialize;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
@@ -38,13 +39,14 @@ pub struct PressureSample {
     pub pressure: Vec<f64>,
 }
 
-/// A snapshot of the particles at one output time.
+/// A snapshot of the particles at one output time, in 2-D (`Frame`) or 3-D
+/// (`Frame<DVec3>`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Frame {
+pub struct Frame<V = DVec2> {
     pub time: f64,
     pub step: u64,
-    pub pos: Vec<DVec2>,
-    pub vel: Vec<DVec2>,
+    pub pos: Vec<V>,
+    pub vel: Vec<V>,
     pub pressure: Vec<f64>,
     pub kind: Vec<Kind>,
     pub free_surface: Vec<bool>,
@@ -57,7 +59,7 @@ pub struct Frame {
     pub body: Vec<u32>,
     /// The state of each of the header's `params.bodies` at the frame's time, in order
     /// (empty where the scenario has none, or in a frame read back from particle CSVs).
-    pub bodies: Vec<BodyState>,
+    pub bodies: Vec<BodyState<V>>,
     pub probes: Vec<ProbeSample>,
 }
 
@@ -75,27 +77,27 @@ pub enum Outcome {
 
 /// The last message of a run.
 #[derive(Clone, Debug)]
-pub struct RunEnd {
+pub struct RunEnd<V = DVec2> {
     pub outcome: Outcome,
     pub steps: u64,
     pub time: f64,
     pub wall_seconds: f64,
     pub timings: TimingReport,
     /// The state before the failing step, for a failed run.
-    pub last_good: Option<Arc<Frame>>,
+    pub last_good: Option<Arc<Frame<V>>>,
 }
 
 /// The first message of a run: what every consumer needs before the first frame, so that
 /// none of them reads it out of the scenario.
 #[derive(Clone, Debug)]
-pub struct RunHeader {
+pub struct RunHeader<V = DVec2> {
     /// The scenario's name.
     pub scenario: String,
     /// The model's parameters (d0, densities, radii, schemes).
-    pub params: Params,
-    /// The tank's inner width and height (m); the pairs of eddies are sought about its
-    /// centre line.
-    pub tank: DVec2,
+    pub params: Params<V>,
+    /// The tank's inner width and height (and breadth, in 3-D) (m); the pairs of eddies
+    /// are sought about its centre line.
+    pub tank: V,
     /// Simulated time between frames (s); frames fall at `time_origin` + k · interval.
     pub frame_interval: f64,
     pub time_origin: f64,
@@ -112,28 +114,41 @@ pub struct RunHeader {
     pub pressure_probes: Vec<PressureProbe>,
 }
 
-impl RunHeader {
+impl<V> RunHeader<V> {
     /// The particle spacing d0 (m).
     pub fn d0(&self) -> f64 {
         self.params.d0
     }
 }
 
-#[derive(Clone, Debug)]
-pub enum Message {
-    Start(Arc<RunHeader>),
+#[derive(Debug)]
+pub enum Message<V = DVec2> {
+    Start(Arc<RunHeader<V>>),
     Step(StepStats),
     /// After each step where the scenario has pressure probes.
     Pressures(Arc<PressureSample>),
-    Frame(Arc<Frame>),
-    End(Arc<RunEnd>),
+    Frame(Arc<Frame<V>>),
+    End(Arc<RunEnd<V>>),
+}
+
+// Clone whatever V is: the messages hold their data behind `Arc`s.
+impl<V> Clone for Message<V> {
+    fn clone(&self) -> Self {
+        match self {
+            Message::Start(h) => Message::Start(h.clone()),
+            Message::Step(s) => Message::Step(*s),
+            Message::Pressures(p) => Message::Pressures(p.clone()),
+            Message::Frame(f) => Message::Frame(f.clone()),
+            Message::End(e) => Message::End(e.clone()),
+        }
+    }
 }
 
 /// A consumer of the solver's stream. Each runs on a thread of its own, so a slow one
 /// holds up neither the solver (beyond its bounded queue) nor the other consumers.
-pub trait Consumer: Send {
+pub trait Consumer<V = DVec2>: Send {
     /// The run header, before anything else.
-    fn on_start(&mut self, _header: &RunHeader) -> anyhow::Result<()> {
+    fn on_start(&mut self, _header: &RunHeader<V>) -> anyhow::Result<()> {
         Ok(())
     }
     fn on_step(&mut self, _stats: &StepStats) -> anyhow::Result<()> {
@@ -143,8 +158,8 @@ pub trait Consumer: Send {
     fn on_pressures(&mut self, _sample: &PressureSample) -> anyhow::Result<()> {
         Ok(())
     }
-    fn on_frame(&mut self, frame: &Frame) -> anyhow::Result<()>;
-    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
+    fn on_frame(&mut self, frame: &Frame<V>) -> anyhow::Result<()>;
+    fn on_end(&mut self, _end: &RunEnd<V>) -> anyhow::Result<()> {
         Ok(())
     }
 }
@@ -158,39 +173,52 @@ pub enum Delivery {
 }
 
 /// The mailbox of a [`Delivery::Latest`] subscriber.
-#[derive(Default)]
-pub struct Mailbox {
-    slot: Mutex<MailboxSlot>,
+pub struct Mailbox<V = DVec2> {
+    slot: Mutex<MailboxSlot<V>>,
     ready: Condvar,
 }
 
-#[derive(Default)]
-struct MailboxSlot {
-    header: Option<Arc<RunHeader>>,
+impl<V> Default for Mailbox<V> {
+    fn default() -> Self {
+        Self {
+            slot: Mutex::new(MailboxSlot {
+                header: None,
+                header_taken: false,
+                frame: None,
+                end: None,
+                closed: false,
+            }),
+            ready: Condvar::new(),
+        }
+    }
+}
+
+struct MailboxSlot<V> {
+    header: Option<Arc<RunHeader<V>>>,
     header_taken: bool,
-    frame: Option<Arc<Frame>>,
-    end: Option<Arc<RunEnd>>,
+    frame: Option<Arc<Frame<V>>>,
+    end: Option<Arc<RunEnd<V>>>,
     closed: bool,
 }
 
-impl Mailbox {
+impl<V> Mailbox<V> {
     /// The newest frame, if one arrived since the last call, without waiting.
-    pub fn take_frame(&self) -> Option<Arc<Frame>> {
+    pub fn take_frame(&self) -> Option<Arc<Frame<V>>> {
         self.slot.lock().unwrap().frame.take()
     }
 
     /// The run header, once the run has started.
-    pub fn header(&self) -> Option<Arc<RunHeader>> {
+    pub fn header(&self) -> Option<Arc<RunHeader<V>>> {
         self.slot.lock().unwrap().header.clone()
     }
 
     /// The end of the run, once it has come.
-    pub fn end(&self) -> Option<Arc<RunEnd>> {
+    pub fn end(&self) -> Option<Arc<RunEnd<V>>> {
         self.slot.lock().unwrap().end.clone()
     }
 
     /// Waits for the next frame or the end. `None` when the run ended and the last frame was taken.
-    fn wait(&self) -> Option<Message> {
+    fn wait(&self) -> Option<Message<V>> {
         let mut slot = self.slot.lock().unwrap();
         loop {
             if let (Some(h), false) = (slot.header.clone(), slot.header_taken) {
@@ -211,7 +239,7 @@ impl Mailbox {
         }
     }
 
-    fn put(&self, msg: &Message) {
+    fn put(&self, msg: &Message<V>) {
         let mut slot = self.slot.lock().unwrap();
         match msg {
             Message::Start(h) => slot.header = Some(h.clone()),
@@ -223,36 +251,44 @@ impl Mailbox {
     }
 }
 
-enum Subscriber {
+enum Subscriber<V> {
     Every {
         name: String,
-        tx: SyncSender<Message>,
+        tx: SyncSender<Message<V>>,
     },
-    Latest(Arc<Mailbox>),
+    Latest(Arc<Mailbox<V>>),
 }
 
 /// The solver's side of the stream: fans each message out to every subscriber.
-#[derive(Default)]
-pub struct Broadcaster {
-    subscribers: Vec<Subscriber>,
+pub struct Broadcaster<V = DVec2> {
+    subscribers: Vec<Subscriber<V>>,
     /// Names of `Every` consumers that went away before the end (they failed).
     lost: Vec<String>,
 }
 
-impl Broadcaster {
+impl<V> Default for Broadcaster<V> {
+    fn default() -> Self {
+        Self {
+            subscribers: Vec::new(),
+            lost: Vec::new(),
+        }
+    }
+}
+
+impl<V: Vector> Broadcaster<V> {
     pub fn new() -> Self {
         Self::default()
     }
 
     /// Subscribes a mailbox that always holds the newest frame (for a window).
-    pub fn subscribe_latest(&mut self) -> Arc<Mailbox> {
+    pub fn subscribe_latest(&mut self) -> Arc<Mailbox<V>> {
         let mb = Arc::new(Mailbox::default());
         self.subscribers.push(Subscriber::Latest(mb.clone()));
         mb
     }
 
     /// Subscribes a queue of every message.
-    pub fn subscribe_every(&mut self, name: &str, capacity: usize) -> Receiver<Message> {
+    pub fn subscribe_every(&mut self, name: &str, capacity: usize) -> Receiver<Message<V>> {
         let (tx, rx) = sync_channel(capacity.max(1));
         self.subscribers.push(Subscriber::Every {
             name: name.to_string(),
@@ -266,7 +302,7 @@ impl Broadcaster {
     pub fn attach(
         &mut self,
         name: &str,
-        mut consumer: Box<dyn Consumer>,
+        mut consumer: Box<dyn Consumer<V>>,
         delivery: Delivery,
     ) -> JoinHandle<anyhow::Result<()>> {
         let thread_name = format!("consumer-{name}");
@@ -300,7 +336,7 @@ impl Broadcaster {
 
     /// Sends to every subscriber. A queue that is full makes the solver wait; a consumer
     /// that has gone (it failed) is dropped and remembered in [`Broadcaster::lost`].
-    pub fn publish(&mut self, msg: Message) {
+    pub fn publish(&mut self, msg: Message<V>) {
         let mut lost = Vec::new();
         self.subscribers.retain(|s| match s {
             Subscriber::Latest(mb) => {
@@ -336,7 +372,7 @@ impl Broadcaster {
     }
 }
 
-fn dispatch(consumer: &mut dyn Consumer, msg: &Message) -> anyhow::Result<()> {
+fn dispatch<V>(consumer: &mut dyn Consumer<V>, msg: &Message<V>) -> anyhow::Result<()> {
     match msg {
         Message::Start(h) => consumer.on_start(h),
         Message::Step(s) => consumer.on_step(s),

@@ -89,6 +89,7 @@ fn a_probe_added_while_running_is_sampled_in_later_frames() {
         name: "P1".into(),
         x: 0.02,
         y: 0.01,
+        z: None,
     });
     control.step_once();
     let start = Instant::now();

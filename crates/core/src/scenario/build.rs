@@ -5,16 +5,18 @@ use crate::solver::{
     BodyMotion, BodySpec, BodyState, FreeMotion, Gate, Kind, NO_GATE, Params, Particles,
     Stabilization, State,
 };
+use crate::space::Vector;
 use glam::DVec2;
 
-/// A scenario ready to run.
-pub struct Setup {
+/// A scenario ready to run, in 2-D (`Setup`) or 3-D (`Setup<DVec3>`).
+pub struct Setup<V: Vector = DVec2> {
     /// The scenario's name (its `name` field), for the run header.
     pub name: String,
-    /// The tank's inner width and height (m): the domain the consumers draw.
-    pub tank: DVec2,
-    pub params: Params,
-    pub state: State,
+    /// The tank's inner width and height (and breadth, in 3-D) (m): the domain the
+    /// consumers draw.
+    pub tank: V,
+    pub params: Params<V>,
+    pub state: State<V>,
     pub probes: Vec<Probe>,
     /// The wall pressure probes, with the index of the body each sits on.
     pub pressure_probes: Vec<PressureProbe>,
@@ -23,22 +25,30 @@ pub struct Setup {
 }
 
 impl Scenario {
-    /// The solver's parameters.
+    /// The solver's parameters in 2-D.
     pub fn params(&self) -> Params {
+        self.params_in()
+    }
+
+    /// The solver's parameters in `V`'s dimensions.
+    pub fn params_in<V: Vector>(&self) -> Params<V> {
         let ph = &self.physics;
         // The bodies' box, with room above the side walls for splashes before a particle
         // counts as lost: as high as a particle at the speed limit can rise from the walls'
         // top (v²/2g), so that a splash is lost only by breaking `limits.max_speed`, never
         // by flying high.
-        let [lo, mut hi] = self.body_domain();
-        let g = DVec2::from(ph.gravity).length();
+        let [lo, mut hi] = self.body_domain_in::<V>();
+        let gravity = V::from_axes(|k| if k < 2 { ph.gravity[k] } else { 0.0 });
+        let g = gravity.length();
         if g > 0.0 {
-            hi.y =
-                hi.y.max(self.tank.height + self.limits.max_speed.powi(2) / (2.0 * g));
+            let top = hi
+                .y()
+                .max(self.tank.height + self.limits.max_speed.powi(2) / (2.0 * g));
+            hi.set_axis(1, top);
         }
         Params {
             d0: ph.d0,
-            gravity: DVec2::from(ph.gravity),
+            gravity,
             viscosity: ph.viscosity,
             density_liquid: ph.density_liquid,
             density_solid: ph.density_solid,
@@ -79,35 +89,76 @@ impl Scenario {
     /// Where a body's blocks must stay: the tank, its walls and half the tank's height
     /// above it (the particles' domain reaches higher, for splashes).
     pub fn body_domain(&self) -> [DVec2; 2] {
+        self.body_domain_in()
+    }
+
+    /// [`Scenario::body_domain`] in `V`'s dimensions: in 3-D from the walls' outside
+    /// along z too.
+    pub fn body_domain_in<V: Vector>(&self) -> [V; 2] {
         let layers = self.tank.wall_layers as f64 * self.physics.d0;
-        [
-            DVec2::new(-layers, -layers),
-            DVec2::new(
-                self.tank.width + layers,
-                self.tank.height + 0.5 * self.tank.height,
-            ),
-        ]
+        let breadth = self.tank.breadth.unwrap_or(0.0);
+        let hi = [
+            self.tank.width + layers,
+            self.tank.height + 0.5 * self.tank.height,
+            breadth + layers,
+        ];
+        [V::splat(-layers), V::from_axes(|k| hi[k])]
     }
 
-    /// Particles on the centres of the d0 cells of the rectangle.
-    fn lattice(d0: f64, x: [f64; 2], y: [f64; 2]) -> impl Iterator<Item = DVec2> {
-        let nx = ((x[1] - x[0]) / d0).round() as i64;
-        let ny = ((y[1] - y[0]) / d0).round() as i64;
-        (0..ny).flat_map(move |j| {
-            (0..nx).map(move |i| {
-                DVec2::new(x[0] + (i as f64 + 0.5) * d0, y[0] + (j as f64 + 0.5) * d0)
-            })
-        })
+    /// The block's z range in 3-D: as written, or the tank's whole breadth.
+    pub fn z_range(&self, z: Option<[f64; 2]>) -> [f64; 2] {
+        z.unwrap_or([0.0, self.tank.breadth.unwrap_or(0.0)])
     }
 
-    /// Builds the initial state: fluid blocks first, then the tank walls, wall blocks,
-    /// gates and bodies.
+    /// Particles on the centres of the d0 cells of the rectangle `x` × `y` (the box
+    /// `x` × `y` × `z` in 3-D): x fastest, then y, then z.
+    fn lattice<V: Vector>(d0: f64, x: [f64; 2], y: [f64; 2], z: [f64; 2]) -> Vec<V> {
+        let count = |r: [f64; 2]| ((r[1] - r[0]) / d0).round() as i64;
+        let (nx, ny) = (count(x), count(y));
+        let nz = if V::DIM == 3 { count(z) } else { 1 };
+        let mut out = Vec::with_capacity((nx * ny * nz).max(0) as usize);
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let at = [
+                        x[0] + (i as f64 + 0.5) * d0,
+                        y[0] + (j as f64 + 0.5) * d0,
+                        z[0] + (k as f64 + 0.5) * d0,
+                    ];
+                    out.push(V::from_axes(|a| at[a]));
+                }
+            }
+        }
+        out
+    }
+
+    /// Builds the initial state of a 2-D scenario: fluid blocks first, then the tank
+    /// walls, wall blocks, gates and bodies.
     pub fn setup(&self) -> Setup {
-        let (parts, gates) = self.particles();
+        self.setup_in()
+    }
+
+    /// Builds the initial state in `V`'s dimensions, which must be the scenario's
+    /// `dimensions` (the commands check that first and say so).
+    pub fn setup_in<V: Vector>(&self) -> Setup<V> {
+        assert_eq!(
+            V::DIM as u32,
+            self.dimensions,
+            "scenario `{}` is {}-D; set up in {} dimensions",
+            self.name,
+            self.dimensions,
+            V::DIM
+        );
+        let (parts, gates) = self.particles_in::<V>();
+        let tank = [
+            self.tank.width,
+            self.tank.height,
+            self.tank.breadth.unwrap_or(0.0),
+        ];
         Setup {
             name: self.name.clone(),
-            tank: DVec2::new(self.tank.width, self.tank.height),
-            params: self.params(),
+            tank: V::from_axes(|k| tank[k]),
+            params: self.params_in(),
             state: State {
                 time: self.time.start,
                 step: 0,
@@ -124,10 +175,18 @@ impl Scenario {
 
     /// The bodies as the solver sees them: the `[[bodies]]`, then each of the `[[gates]]`
     /// as a body that stands still and leaves at its `open_at`.
-    fn body_specs(&self) -> Vec<BodySpec> {
+    fn body_specs<V: Vector>(&self) -> Vec<BodySpec<V>> {
         let gates = self.gates.iter().enumerate().map(|(g, gb)| BodySpec {
             name: format!("gates[{g}]"),
-            centre: DVec2::new(0.5 * (gb.x[0] + gb.x[1]), 0.5 * (gb.y[0] + gb.y[1])),
+            centre: {
+                let z = self.z_range(gb.z);
+                let c = [
+                    0.5 * (gb.x[0] + gb.x[1]),
+                    0.5 * (gb.y[0] + gb.y[1]),
+                    0.5 * (z[0] + z[1]),
+                ];
+                V::from_axes(|k| c[k])
+            },
             motion: BodyMotion::Prescribed {
                 table: vec![[gb.open_at, 0.0, 0.0]],
                 rotation: Vec::new(),
@@ -138,10 +197,14 @@ impl Scenario {
             .iter()
             .map(|b| BodySpec {
                 name: b.name.clone(),
-                centre: b
-                    .pivot
-                    .or(b.centre_of_mass)
-                    .map_or_else(|| b.centroid(), DVec2::from),
+                centre: {
+                    let c = b
+                        .pivot
+                        .or(b.centre_of_mass)
+                        .map_or_else(|| b.centroid(), DVec2::from);
+                    // Bodies are 2-D only (the scenario check refuses them in 3-D).
+                    V::from_axes(|k| if k < 2 { c[k] } else { 0.0 })
+                },
                 motion: match (&b.motion, &b.rotation, b.free) {
                     (Some(_), _, _) | (None, Some(_), _) => BodyMotion::Prescribed {
                         table: b
@@ -169,12 +232,17 @@ impl Scenario {
             .collect()
     }
 
-    /// The initial particles and gates.
+    /// The initial particles and gates in 2-D.
     pub(super) fn particles(&self) -> (Particles, Vec<Gate>) {
+        self.particles_in()
+    }
+
+    /// The initial particles and gates in `V`'s dimensions.
+    pub(super) fn particles_in<V: Vector>(&self) -> (Particles<V>, Vec<Gate>) {
         let d0 = self.physics.d0;
-        let mut parts = Particles::default();
+        let mut parts = Particles::<V>::default();
         for b in &self.blocks {
-            let sites: Vec<DVec2> = Self::lattice(d0, b.x, b.y).collect();
+            let sites: Vec<V> = Self::lattice(d0, b.x, b.y, self.z_range(b.z));
             let mut kinds = vec![
                 match b.phase {
                     BlockPhase::Solid => Kind::Solid,
@@ -188,8 +256,8 @@ impl Scenario {
                     _ => Kind::Solid,
                 };
                 for (k, p) in kinds.iter_mut().zip(&sites) {
-                    let boundary = if it.displaced { it.y } else { it.height(p.x) };
-                    if p.y > boundary {
+                    let boundary = if it.displaced { it.y } else { it.height(p.x()) };
+                    if p.y() > boundary {
                         *k = upper;
                     }
                 }
@@ -208,27 +276,25 @@ impl Scenario {
                     kinds[i] = Kind::Solid;
                 }
             }
-            let displace = |p: DVec2| match &b.interface {
-                Some(it) if it.displaced => p + it.interface_displacement(p),
+            // Interfaces are 2-D only (the scenario check refuses them in 3-D).
+            let displace = |p: V| match &b.interface {
+                Some(it) if it.displaced => {
+                    let d = it.interface_displacement(DVec2::new(p.x(), p.y()));
+                    p + V::from_axes(|k| if k < 2 { d[k] } else { 0.0 })
+                }
                 _ => p,
             };
             for (p, k) in sites.into_iter().zip(kinds) {
                 parts.push(displace(p), k, NO_GATE);
             }
         }
-        let (w, h) = (self.tank.width, self.tank.height);
-        let t = self.tank.wall_layers as f64 * d0;
-        for (x, y) in [
-            ([-t, 0.0], [-t, h]),
-            ([w, w + t], [-t, h]),
-            ([0.0, w], [-t, 0.0]),
-        ] {
-            for p in Self::lattice(d0, x, y) {
+        for (x, y, z) in self.tank_walls(V::DIM) {
+            for p in Self::lattice::<V>(d0, x, y, z) {
                 parts.push(p, Kind::Wall, NO_GATE);
             }
         }
         for wb in &self.walls {
-            for p in Self::lattice(d0, wb.x, wb.y) {
+            for p in Self::lattice::<V>(d0, wb.x, wb.y, self.z_range(wb.z)) {
                 parts.push(p, Kind::Wall, NO_GATE);
             }
         }
@@ -236,14 +302,14 @@ impl Scenario {
         // `[[bodies]]` in the solver's list).
         let gates = Vec::new();
         for (g, gb) in self.gates.iter().enumerate() {
-            for p in Self::lattice(d0, gb.x, gb.y) {
+            for p in Self::lattice::<V>(d0, gb.x, gb.y, self.z_range(gb.z)) {
                 parts.push(p, Kind::Wall, NO_GATE);
                 *parts.body.last_mut().unwrap() = (self.bodies.len() + g) as u32;
             }
         }
         for (k, body) in self.bodies.iter().enumerate() {
             for b in &body.blocks {
-                for p in Self::lattice(d0, b.x, b.y) {
+                for p in Self::lattice::<V>(d0, b.x, b.y, self.z_range(b.z)) {
                     parts.push(p, Kind::Wall, NO_GATE);
                     *parts.body.last_mut().unwrap() = k as u32;
                 }
@@ -253,6 +319,34 @@ impl Scenario {
             crate::solver::bodies::exposed_faces(&mut parts, d0);
         }
         (parts, gates)
+    }
+}
+
+impl Scenario {
+    /// The tank's wall blocks (x, y, z ranges), `wall_layers` thick: in 2-D the two side
+    /// walls, full height, and the bottom between them; in 3-D the side walls and the
+    /// bottom across the whole breadth and the end walls (front and back) between them.
+    pub(super) fn tank_walls(&self, dim: usize) -> Vec<([f64; 2], [f64; 2], [f64; 2])> {
+        let (w, h) = (self.tank.width, self.tank.height);
+        let t = self.tank.wall_layers as f64 * self.physics.d0;
+        if dim == 3 {
+            let b = self.tank.breadth.unwrap_or(0.0);
+            let all = [-t, b + t];
+            vec![
+                ([-t, 0.0], [-t, h], all),
+                ([w, w + t], [-t, h], all),
+                ([0.0, w], [-t, 0.0], all),
+                ([0.0, w], [0.0, h], [-t, 0.0]),
+                ([0.0, w], [0.0, h], [b, b + t]),
+            ]
+        } else {
+            let none = [0.0, 0.0];
+            vec![
+                ([-t, 0.0], [-t, h], none),
+                ([w, w + t], [-t, h], none),
+                ([0.0, w], [-t, 0.0], none),
+            ]
+        }
     }
 }
 

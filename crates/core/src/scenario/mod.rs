@@ -30,6 +30,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../../assets/scenarios/hydrostatic.toml"),
     ),
     (
+        "hydrostatic-3d",
+        include_str!("../../../../assets/scenarios/hydrostatic-3d.toml"),
+    ),
+    (
         "dam-break",
         include_str!("../../../../assets/scenarios/dam-break.toml"),
     ),
@@ -98,6 +102,10 @@ pub struct Scenario {
     pub name: String,
     #[serde(default)]
     pub description: String,
+    /// 2 (the default: a vertical slice, x across and y up) or 3 (a tank with a
+    /// `tank.breadth` along z, y still up).
+    #[serde(default = "two", skip_serializing_if = "is_two")]
+    pub dimensions: u32,
     pub physics: Physics,
     #[serde(default)]
     pub time: Time,
@@ -148,6 +156,13 @@ pub struct Physics {
     pub re_ppe_laplacian: f64,
     #[serde(default = "default_beta")]
     pub surface_beta: f64,
+}
+
+fn two() -> u32 {
+    2
+}
+fn is_two(d: &u32) -> bool {
+    *d == 2
 }
 
 fn default_gravity() -> [f64; 2] {
@@ -281,6 +296,10 @@ pub struct Tank {
     pub width: f64,
     /// Height of the side walls (m) from the bottom at y = 0; particles above it have left.
     pub height: f64,
+    /// Inner breadth (m) along z of a 3-D tank (`dimensions = 3`): its inside is
+    /// 0 ≤ z ≤ breadth.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub breadth: Option<f64>,
     /// Layers of wall particles at the sides and the bottom; must exceed the largest re.
     #[serde(default = "default_layers")]
     pub wall_layers: u32,
@@ -307,6 +326,9 @@ pub struct FluidBlock {
     pub x: [f64; 2],
     /// [y_min, y_max] (m).
     pub y: [f64; 2],
+    /// [z_min, z_max] (m) in 3-D; the tank's whole breadth by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
     /// For `mixture`: fraction of the block's particles that are solid.
     pub solid_fraction: Option<f64>,
     /// For `mixture`: seed of the random placement.
@@ -361,6 +383,9 @@ impl Interface {
 pub struct WallBlock {
     pub x: [f64; 2],
     pub y: [f64; 2],
+    /// [z_min, z_max] (m) in 3-D; the tank's whole breadth by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -368,6 +393,9 @@ pub struct WallBlock {
 pub struct GateBlock {
     pub x: [f64; 2],
     pub y: [f64; 2],
+    /// [z_min, z_max] (m) in 3-D; the tank's whole breadth by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
     /// Time (s) at which the gate's wall particles are removed.
     pub open_at: f64,
 }
@@ -465,6 +493,9 @@ pub struct Probe {
     pub name: String,
     pub x: f64,
     pub y: f64,
+    /// z (m) in 3-D; the tank's mid-breadth by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -139,6 +139,22 @@ impl Scenario {
         Ok(s)
     }
 
+    /// An error unless the scenario is 2-D: for the commands and consumers that handle
+    /// 2-D runs only (`command` names them in the message).
+    pub fn require_2d(&self, file: &str, command: &str) -> Result<(), ScenarioError> {
+        if self.dimensions == 2 {
+            return Ok(());
+        }
+        Err(Self::invalid(
+            file,
+            "dimensions",
+            format!(
+                "{command} handles 2-D scenarios only, and this one is 3-D (dimensions = {}); `sediment-mps run` runs it headless (steps.csv, probes.csv, summary.json, final_state.csv and, with --particles, particles/ with a z column)",
+                self.dimensions
+            ),
+        ))
+    }
+
     /// Parses and checks a scenario; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
         let parse_error = |e: toml::de::Error| ScenarioError::Parse {

@@ -8,6 +8,7 @@ use glam::DVec2;
 impl Scenario {
     /// Checks what the types cannot: signs, ranges, geometry.
     pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
+        self.validate_dimensions(file)?;
         self.validate_physics(file)?;
         self.validate_time(file)?;
         self.validate_solver_settings(file)?;
@@ -24,20 +25,116 @@ impl Scenario {
     /// How many particles the setup makes, counted without making them.
     pub fn particle_count(&self) -> f64 {
         let d0 = self.physics.d0;
-        let cells =
-            |x: [f64; 2], y: [f64; 2]| ((x[1] - x[0]) / d0).round() * ((y[1] - y[0]) / d0).round();
-        let t = self.tank.wall_layers as f64 * d0;
-        let (w, h) = (self.tank.width, self.tank.height);
-        let tank = 2.0 * cells([-t, 0.0], [-t, h]) + cells([0.0, w], [-t, 0.0]);
-        tank + self.blocks.iter().map(|b| cells(b.x, b.y)).sum::<f64>()
-            + self.walls.iter().map(|b| cells(b.x, b.y)).sum::<f64>()
-            + self.gates.iter().map(|b| cells(b.x, b.y)).sum::<f64>()
+        let along = |r: [f64; 2]| ((r[1] - r[0]) / d0).round();
+        let three = self.dimensions == 3;
+        let cells = |x: [f64; 2], y: [f64; 2], z: [f64; 2]| {
+            along(x) * along(y) * if three { along(z) } else { 1.0 }
+        };
+        let dim = self.dimensions as usize;
+        let tank: f64 = self
+            .tank_walls(dim)
+            .into_iter()
+            .map(|(x, y, z)| cells(x, y, z))
+            .sum();
+        let z = |r: Option<[f64; 2]>| self.z_range(r);
+        tank + self
+            .blocks
+            .iter()
+            .map(|b| cells(b.x, b.y, z(b.z)))
+            .sum::<f64>()
+            + self
+                .walls
+                .iter()
+                .map(|b| cells(b.x, b.y, z(b.z)))
+                .sum::<f64>()
+            + self
+                .gates
+                .iter()
+                .map(|b| cells(b.x, b.y, z(b.z)))
+                .sum::<f64>()
             + self
                 .bodies
                 .iter()
                 .flat_map(|b| &b.blocks)
-                .map(|b| cells(b.x, b.y))
+                .map(|b| cells(b.x, b.y, z(b.z)))
                 .sum::<f64>()
+    }
+
+    /// `dimensions` is 2 or 3; a 3-D tank has a breadth, a 2-D one and its blocks have no z;
+    /// what 3-D does not have yet (bodies, interfaces, wall pressure probes) is refused.
+    fn validate_dimensions(&self, file: &str) -> Result<(), ScenarioError> {
+        let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
+        let zs = self
+            .blocks
+            .iter()
+            .map(|b| b.z)
+            .enumerate()
+            .map(|(i, z)| (format!("blocks[{i}].z"), z))
+            .chain(
+                (self.walls.iter().map(|b| b.z).enumerate())
+                    .map(|(i, z)| (format!("walls[{i}].z"), z)),
+            )
+            .chain(
+                (self.gates.iter().map(|b| b.z).enumerate())
+                    .map(|(i, z)| (format!("gates[{i}].z"), z)),
+            );
+        match self.dimensions {
+            2 => {
+                if let Some(b) = self.tank.breadth {
+                    return Err(bad(
+                        "tank.breadth",
+                        format!("{b} m: a breadth is for a 3-D tank (set dimensions = 3)"),
+                    ));
+                }
+                if let Some((field, _)) = zs.into_iter().find(|(_, z)| z.is_some()) {
+                    return Err(bad(
+                        &field,
+                        "a z range is for a 3-D scenario (set dimensions = 3)".into(),
+                    ));
+                }
+                if let Some(i) = self.probes.iter().position(|p| p.z.is_some()) {
+                    return Err(bad(
+                        &format!("probes[{i}].z"),
+                        "a z is for a 3-D scenario (set dimensions = 3)".into(),
+                    ));
+                }
+                Ok(())
+            }
+            3 => {
+                let b = self.tank.breadth.ok_or_else(|| {
+                    bad(
+                        "tank.breadth",
+                        "a 3-D tank (dimensions = 3) needs its breadth along z (m)".into(),
+                    )
+                })?;
+                Self::positive(file, "tank.breadth", b)?;
+                let not_yet = |field: &str, what: &str| {
+                    bad(
+                        field,
+                        format!("{what} are not available in 3-D yet (2-D scenarios only)"),
+                    )
+                };
+                if !self.bodies.is_empty() {
+                    return Err(not_yet("bodies", "moving bodies"));
+                }
+                if !self.pressure_probes.is_empty() {
+                    return Err(not_yet("pressure_probes", "wall pressure probes"));
+                }
+                if let Some(i) = self.blocks.iter().position(|b| b.interface.is_some()) {
+                    return Err(not_yet(
+                        &format!("blocks[{i}].interface"),
+                        "cosine interfaces",
+                    ));
+                }
+                for (field, z) in zs {
+                    if let Some(z) = z {
+                        self.check_range(file, &field, "z", z, b)?;
+                    }
+                }
+                Ok(())
+            }
+            d => Err(bad("dimensions", format!("must be 2 or 3, got {d}"))),
+        }
     }
 
     /// The memory a run of this scenario needs (bytes), estimated from its particle count:
@@ -381,7 +478,9 @@ impl Scenario {
 
     fn validate_geometry(&self, file: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
-        let mut rects: Vec<(String, [f64; 2], [f64; 2])> = Vec::new();
+        // (field, x, y, z) of every block.
+        type Block = (String, [f64; 2], [f64; 2], [f64; 2]);
+        let mut rects: Vec<Block> = Vec::new();
         for (i, b) in self.blocks.iter().enumerate() {
             let field = format!("blocks[{i}]");
             self.check_rect(file, &field, b.x, b.y)?;
@@ -412,12 +511,12 @@ impl Scenario {
             if let Some(it) = &b.interface {
                 Self::check_interface(file, &field, b, it, self.physics.d0)?;
             }
-            rects.push((field, b.x, b.y));
+            rects.push((field, b.x, b.y, self.z_range(b.z)));
         }
         for (i, w) in self.walls.iter().enumerate() {
             let field = format!("walls[{i}]");
             self.check_rect(file, &field, w.x, w.y)?;
-            rects.push((field, w.x, w.y));
+            rects.push((field, w.x, w.y, self.z_range(w.z)));
         }
         for (i, g) in self.gates.iter().enumerate() {
             let field = format!("gates[{i}]");
@@ -428,7 +527,7 @@ impl Scenario {
                     "must be a finite time".into(),
                 ));
             }
-            rects.push((field, g.x, g.y));
+            rects.push((field, g.x, g.y, self.z_range(g.z)));
         }
         for (i, body) in self.bodies.iter().enumerate() {
             if body.blocks.is_empty() {
@@ -440,7 +539,7 @@ impl Scenario {
             for (k, b) in body.blocks.iter().enumerate() {
                 let field = format!("bodies[{i}].blocks[{k}]");
                 self.check_rect(file, &field, b.x, b.y)?;
-                rects.push((field, b.x, b.y));
+                rects.push((field, b.x, b.y, self.z_range(b.z)));
             }
         }
         let eps = 1e-9 * self.physics.d0;
@@ -450,7 +549,9 @@ impl Scenario {
                 let overlap = ra.1[0] < rb.1[1] - eps
                     && rb.1[0] < ra.1[1] - eps
                     && ra.2[0] < rb.2[1] - eps
-                    && rb.2[0] < ra.2[1] - eps;
+                    && rb.2[0] < ra.2[1] - eps
+                    && (self.dimensions == 2
+                        || (ra.3[0] < rb.3[1] - eps && rb.3[0] < ra.3[1] - eps));
                 if overlap {
                     return Err(bad(&rb.0, format!("overlaps {}", ra.0)));
                 }
@@ -468,39 +569,52 @@ impl Scenario {
         x: [f64; 2],
         y: [f64; 2],
     ) -> Result<(), ScenarioError> {
+        for (axis, r, hi) in [("x", x, self.tank.width), ("y", y, self.tank.height)] {
+            self.check_range(file, &format!("{field}.{axis}"), axis, r, hi)?;
+        }
+        Ok(())
+    }
+
+    /// One axis of a block: `r` = [min, max] ordered, inside 0 to `hi`, and a whole
+    /// number of d0 long.
+    fn check_range(
+        &self,
+        file: &str,
+        f: &str,
+        axis: &str,
+        r: [f64; 2],
+        hi: f64,
+    ) -> Result<(), ScenarioError> {
         let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
         let d0 = self.physics.d0;
-        for (axis, r, hi) in [("x", x, self.tank.width), ("y", y, self.tank.height)] {
-            let f = format!("{field}.{axis}");
-            if !(r[0].is_finite() && r[1].is_finite() && r[1] > r[0]) {
-                return Err(bad(
-                    &f,
-                    format!(
-                        "must be [min, max] with min < max, got [{}, {}]",
-                        r[0], r[1]
-                    ),
-                ));
-            }
-            let tol = 1e-9 * hi.max(1.0);
-            if r[0] < -tol || r[1] > hi + tol {
-                return Err(bad(
-                    &f,
-                    format!(
-                        "[{}, {}] lies outside the tank (0 to {hi} m along {axis})",
-                        r[0], r[1]
-                    ),
-                ));
-            }
-            let cells = (r[1] - r[0]) / d0;
-            if (cells - cells.round()).abs() > 1e-6 {
-                return Err(bad(
-                    &f,
-                    format!(
-                        "its length {} m is not a whole number of particle sizes d0 = {d0} m",
-                        r[1] - r[0]
-                    ),
-                ));
-            }
+        if !(r[0].is_finite() && r[1].is_finite() && r[1] > r[0]) {
+            return Err(bad(
+                f,
+                format!(
+                    "must be [min, max] with min < max, got [{}, {}]",
+                    r[0], r[1]
+                ),
+            ));
+        }
+        let tol = 1e-9 * hi.max(1.0);
+        if r[0] < -tol || r[1] > hi + tol {
+            return Err(bad(
+                f,
+                format!(
+                    "[{}, {}] lies outside the tank (0 to {hi} m along {axis})",
+                    r[0], r[1]
+                ),
+            ));
+        }
+        let cells = (r[1] - r[0]) / d0;
+        if (cells - cells.round()).abs() > 1e-6 {
+            return Err(bad(
+                f,
+                format!(
+                    "its length {} m is not a whole number of particle sizes d0 = {d0} m",
+                    r[1] - r[0]
+                ),
+            ));
         }
         Ok(())
     }
@@ -968,6 +1082,14 @@ impl Scenario {
                         "{} m lies outside the tank (0 to {} m)",
                         p.y, self.tank.height
                     ),
+                ));
+            }
+            if let (Some(z), Some(b)) = (p.z, self.tank.breadth)
+                && !(z.is_finite() && (0.0..=b).contains(&z))
+            {
+                return Err(bad(
+                    &format!("{field}.z"),
+                    format!("{z} m lies outside the tank (0 to {b} m)"),
                 ));
             }
             if p.name.trim().is_empty() || !names.insert(p.name.clone()) {

@@ -6,6 +6,7 @@ pub mod barge_rise;
 pub mod dam_break;
 pub mod floating_box;
 pub mod hydrostatic;
+pub mod hydrostatic_3d;
 pub mod lobovsky;
 pub mod lock_exchange;
 pub mod paper_case;
@@ -27,4 +28,5 @@ pub const ALL: &[Case] = &[
     barge_rise::CASE,
     paper_case::CASE,
     paper_convergence::CASE,
+    hydrostatic_3d::CASE,
 ];

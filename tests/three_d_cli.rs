@@ -1,0 +1,165 @@
+//! 3-D scenarios through the CLI (issue 32): `run` writes its files with a z column, the
+//! commands that handle 2-D only say so, and bad 3-D fields are errors that name them.
+
+use sediment_mps::scenario::Scenario;
+use std::process::Command;
+
+fn cli() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sediment-mps-3d-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A small 3-D tank: 10 × 10 × 6 cm, water 6 cm deep, d0 = 1 cm.
+const SMALL_3D: &str = r#"
+name = "small 3-D"
+dimensions = 3
+[physics]
+d0 = 0.01
+[tank]
+width = 0.1
+height = 0.1
+breadth = 0.06
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.1]
+y = [0.0, 0.06]
+[[probes]]
+name = "P"
+x = 0.05
+y = 0.02
+z = 0.03
+[output]
+interval = 0.01
+"#;
+
+fn error_of(text: &str) -> String {
+    Scenario::from_toml(text, "case.toml")
+        .expect_err("must be rejected")
+        .to_string()
+}
+
+fn assert_mentions(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "{msg:?} does not mention {p:?}");
+    }
+}
+
+#[test]
+fn run_writes_a_3d_run_with_z_columns() {
+    let dir = scratch("run");
+    let file = dir.join("small-3d.toml");
+    std::fs::write(&file, SMALL_3D).unwrap();
+    let out = dir.join("out");
+    let o = cli()
+        .args(["run", "--until", "0.02", "--particles", "--quiet", "--out"])
+        .arg(&out)
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let frame = std::fs::read_to_string(out.join("particles/frame_00000.csv")).unwrap();
+    let header = frame.lines().nth(1).unwrap();
+    assert!(
+        header.starts_with("id,phase,x_m,y_m,z_m,u_m_s,v_m_s,w_m_s,pressure_pa"),
+        "{header}"
+    );
+    // 10 × 6 × 6 liquid particles and the walls: the count `check` makes.
+    let expected = Scenario::from_toml(SMALL_3D, "small")
+        .unwrap()
+        .particle_count() as usize;
+    assert_eq!(frame.lines().count() - 2, expected);
+    let last = std::fs::read_to_string(out.join("final_state.csv")).unwrap();
+    let z_of_first: f64 = last
+        .lines()
+        .nth(2)
+        .unwrap()
+        .split(',')
+        .nth(4)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((0.0..0.06).contains(&z_of_first), "z = {z_of_first}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["dimensions"], 3);
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["particles"]["liquid"], 360);
+    let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    assert!(steps.lines().count() >= 3, "{steps}");
+    let probes = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+    assert!(probes.starts_with("time_s,step,c_P"), "{probes}");
+}
+
+#[test]
+fn two_d_only_commands_and_outputs_refuse_a_3d_scenario_by_name() {
+    let dir = scratch("refuse");
+    let o = cli()
+        .args(["figures", "hydrostatic-3d", "--out"])
+        .arg(dir.join("figs"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_mentions(
+        &err,
+        &["dimensions", "2-D scenarios only", "sediment-mps run"],
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let o = cli()
+        .args(["run", "hydrostatic-3d", "--until", "0.01", "--rrd"])
+        .arg(dir.join("a.rrd"))
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert_mentions(&err, &["--rrd", "not available for a 3-D scenario"]);
+    let o = cli().args(["check", "hydrostatic-3d"]).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_mentions(&text, &["(3-D)", "3000 liquid"]);
+}
+
+#[test]
+fn bad_3d_fields_are_errors_that_name_them() {
+    let msg = error_of(&SMALL_3D.replace("breadth = 0.06\n", ""));
+    assert_mentions(&msg, &["case.toml", "tank.breadth", "needs its breadth"]);
+    let msg = error_of(&SMALL_3D.replace("dimensions = 3", "dimensions = 4"));
+    assert_mentions(&msg, &["dimensions", "must be 2 or 3, got 4"]);
+    let msg = error_of(&SMALL_3D.replace("y = [0.0, 0.06]", "y = [0.0, 0.06]\nz = [0.0, 0.055]"));
+    assert_mentions(&msg, &["blocks[0].z", "whole number"]);
+    let msg = error_of(&SMALL_3D.replace("y = [0.0, 0.06]", "y = [0.0, 0.06]\nz = [0.0, 0.08]"));
+    assert_mentions(&msg, &["blocks[0].z", "outside the tank"]);
+    let msg = error_of(&SMALL_3D.replace("z = 0.03", "z = 0.3"));
+    assert_mentions(&msg, &["probes[0].z", "outside the tank"]);
+    let two_d = SMALL_3D.replace("dimensions = 3\n", "");
+    let msg = error_of(&two_d);
+    assert_mentions(&msg, &["tank.breadth", "set dimensions = 3"]);
+    let msg = error_of(
+        &two_d
+            .replace("breadth = 0.06\n", "")
+            .replace("z = 0.03\n", "")
+            .replace("y = [0.0, 0.06]", "y = [0.0, 0.06]\nz = [0.0, 0.06]"),
+    );
+    assert_mentions(&msg, &["blocks[0].z", "set dimensions = 3"]);
+    // What 3-D does not have yet is refused by name.
+    let body = format!(
+        "{SMALL_3D}\n[[bodies]]\nname = \"lid\"\nfree = \"heave\"\nmass = 1.0\n[[bodies.blocks]]\nx = [0.0, 0.02]\ny = [0.08, 0.09]\n"
+    );
+    assert_mentions(&error_of(&body), &["bodies", "not available in 3-D yet"]);
+    // Two blocks side by side along z do not overlap; the same z range does.
+    let halves = SMALL_3D.replace(
+        "y = [0.0, 0.06]\n",
+        "y = [0.0, 0.06]\nz = [0.0, 0.03]\n[[blocks]]\nphase = \"solid\"\nx = [0.0, 0.1]\ny = [0.0, 0.06]\nz = [0.03, 0.06]\n",
+    );
+    Scenario::from_toml(&halves, "halves.toml").unwrap();
+    let overlap = halves.replace("z = [0.03, 0.06]", "z = [0.02, 0.05]");
+    assert_mentions(&error_of(&overlap), &["blocks[1]", "overlaps blocks[0]"]);
+}
