@@ -1,8 +1,8 @@
 //! The bottom surge of a dump, and a dam break's surge front.
 
 use super::lock_fronts::{front_speed, outermost};
+use crate::space::Vector;
 use crate::stream::Frame;
-use glam::DVec2;
 
 /// The bottom surge of a dump in one frame: the solid particles within `layer` of the bed
 /// at `bed_y` (2 d0 in issue 12's definition), their left-most and right-most x less the
@@ -26,24 +26,24 @@ pub fn bottom_surge_fronts(frame: &Frame, bed_y: f64, layer: f64) -> Option<(f64
 /// liquid particles (itself included) within `r` (2.1 d0 in the tests), so that spray
 /// thrown ahead does not count; 0 without one. Sorted by x, each candidate's neighbours
 /// are a slice of the sorted list.
-pub fn surge_front(pos: &[DVec2], kind: &[crate::solver::Kind], r: f64) -> f64 {
-    let mut fluid: Vec<DVec2> = (0..pos.len())
+pub fn surge_front<V: Vector>(pos: &[V], kind: &[crate::solver::Kind], r: f64) -> f64 {
+    let mut fluid: Vec<V> = (0..pos.len())
         .filter(|&i| kind[i] == crate::solver::Kind::Liquid)
         .map(|i| pos[i])
         .collect();
-    fluid.sort_by(|a, b| b.x.total_cmp(&a.x));
+    fluid.sort_by(|a, b| b.x().total_cmp(&a.x()));
     (0..fluid.len())
         .find(|&k| {
             let p = fluid[k];
-            let lo = fluid.partition_point(|q| q.x > p.x + r);
-            let hi = fluid.partition_point(|q| q.x >= p.x - r);
+            let lo = fluid.partition_point(|q| q.x() > p.x() + r);
+            let hi = fluid.partition_point(|q| q.x() >= p.x() - r);
             fluid[lo..hi]
                 .iter()
                 .filter(|q| (**q - p).length() <= r)
                 .count()
                 > 3
         })
-        .map_or(0.0, |k| fluid[k].x)
+        .map_or(0.0, |k| fluid[k].x())
 }
 
 /// The bottom surge of a run, frame by frame: how far the sediment along the bed reaches

@@ -69,6 +69,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "dam-break-benchmark",
         include_str!("../../../../assets/scenarios/dam-break-benchmark.toml"),
     ),
+    (
+        "dam-break-3d",
+        include_str!("../../../../assets/scenarios/dam-break-3d.toml"),
+    ),
+    (
+        "gotoh-fredsoe-2000-3d",
+        include_str!("../../../../assets/scenarios/gotoh-fredsoe-2000-3d.toml"),
+    ),
 ];
 
 /// The text of the built-in scenario `name`, if there is one.

@@ -144,17 +144,36 @@ impl Scenario {
     /// particles) per particle. `auto` takes that factor only while Σ b² stays under its
     /// crossover per matrix entry, so its envelope is at most √(crossover × entries per
     /// row) wide (entries per row about π re² + 1 for the PPE's Laplacian radius).
+    ///
+    /// In 3-D a particle has about four times the neighbours (the radius's sphere against
+    /// its circle), and 5 KiB per particle is measured there (3.8 KiB at 88 768 particles,
+    /// 5.6 with the program's own 10 MB at 11 096: `hydrostatic-3d` at `--refine 2` and 1,
+    /// peak resident size of `run`, 2026-12-18); the envelope of unknowns numbered column by
+    /// column spans a whole layer of columns, twice the height times the width in particles.
     pub fn memory_estimate(&self) -> f64 {
         let n = self.particle_count();
-        let width = 2.0 * self.tank.height / self.physics.d0;
+        let d0 = self.physics.d0;
+        let (per_particle, width) = if self.dimensions == 3 {
+            (
+                5.0 * 1024.0,
+                2.0 * self.tank.height / d0 * (self.tank.width / d0),
+            )
+        } else {
+            (3.0 * 1024.0, 2.0 * self.tank.height / d0)
+        };
         let re = self.physics.re_ppe_laplacian;
-        let auto_width = (AUTO_ENVELOPE_PROFILE * (std::f64::consts::PI * re * re + 1.0)).sqrt();
+        let entries = if self.dimensions == 3 {
+            4.0 / 3.0 * std::f64::consts::PI * re * re * re + 1.0
+        } else {
+            std::f64::consts::PI * re * re + 1.0
+        };
+        let auto_width = (AUTO_ENVELOPE_PROFILE * entries).sqrt();
         let envelope = match self.ppe.preconditioner {
             Preconditioner::EnvelopeCholesky => 8.0 * width,
             Preconditioner::Auto => 8.0 * width.min(auto_width),
             _ => 0.0,
         };
-        n * (3.0 * 1024.0 + envelope)
+        n * (per_particle + envelope)
     }
 
     /// A case too large for this machine is refused before anything is allocated (an

@@ -367,7 +367,10 @@ pub fn case_ids() -> Vec<&'static str> {
 }
 
 /// A run stopped early is an error of the case that names where it stopped.
-pub fn completed(run: &crate::simulation::CollectedRun, label: &str) -> anyhow::Result<()> {
+pub fn completed<V: crate::space::Vector>(
+    run: &crate::simulation::CollectedRun<V>,
+    label: &str,
+) -> anyhow::Result<()> {
     use crate::stream::Outcome;
     match &run.end.outcome {
         Outcome::Completed => Ok(()),

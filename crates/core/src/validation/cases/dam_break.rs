@@ -9,6 +9,7 @@
 
 use crate::analysis::{least_squares_slope as slope, surge_front};
 use crate::solver::Kind;
+use crate::space::Vector;
 use crate::stream::Frame;
 use crate::validation::{
     Case, CaseOutput, Criterion, Line, Options, Plot, Reference, Style, Tolerance, completed,
@@ -20,6 +21,15 @@ pub const CASE: Case = Case {
     title: "Martin & Moyce's dam break",
     scenario: "dam-break",
     run,
+};
+
+/// The same measurement in 3-D: `dam-break-3d.toml`, a column a = 10 cm wide and 2a tall
+/// across the whole breadth (10 cm) of a channel with walls on both sides, d0 = a/10.
+pub const CASE_3D: Case = Case {
+    id: "dam-break-3d",
+    title: "Martin & Moyce's dam break in a 3-D channel",
+    scenario: "dam-break-3d",
+    run: run_3d,
 };
 
 /// The front at every frame with 1 ≤ T ≤ 3, the worst relative difference.
@@ -61,21 +71,29 @@ pub const RESIDUAL: Criterion = Criterion {
 /// The column's height at the back wall (m): the top of the highest liquid particle within
 /// 2 d0 of the wall (at x = 0) that has more than three liquid particles within `r` (the
 /// front's test, so that a drop does not count); 0 without one.
-fn back_wall_height(f: &Frame, d0: f64, r: f64) -> f64 {
-    let liquid: Vec<glam::DVec2> = (0..f.pos.len())
+fn back_wall_height<V: Vector>(f: &Frame<V>, d0: f64, r: f64) -> f64 {
+    let liquid: Vec<V> = (0..f.pos.len())
         .filter(|&i| f.kind[i] == Kind::Liquid)
         .map(|i| f.pos[i])
         .collect();
     liquid
         .iter()
-        .filter(|p| p.x < 2.0 * d0)
+        .filter(|p| p.x() < 2.0 * d0)
         .filter(|p| liquid.iter().filter(|q| (**q - **p).length() <= r).count() > 3)
-        .map(|p| p.y + 0.5 * d0)
+        .map(|p| p.y() + 0.5 * d0)
         .fold(0.0, f64::max)
 }
 
 // Over 100 lines: the case reads top to bottom as its measurement: run, front, speed, residual height, plot, notes; each piece is used once.
 fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
+    measure::<glam::DVec2>(opts, CASE.scenario)
+}
+
+fn run_3d(opts: &Options) -> anyhow::Result<CaseOutput> {
+    measure::<glam::DVec3>(opts, CASE_3D.scenario)
+}
+
+fn measure<V: Vector>(opts: &Options, scenario: &str) -> anyhow::Result<CaseOutput> {
     let data = reference::table("martin-moyce-1952-surge-front")?;
     let exp = data.pairs("T", "Z")?;
     let interp = |t: f64| {
@@ -83,19 +101,19 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
             .find(|w| w[0].0 <= t && t <= w[1].0)
             .map(|k| k[0].1 + (k[1].1 - k[0].1) * (t - k[0].0) / (k[1].0 - k[0].0))
     };
-    let sc = opts.scenario(CASE.scenario)?;
+    let sc = opts.scenario(scenario)?;
     // The column's width a: the liquid block's (0.05715 m in the file).
     let block = sc
         .blocks
         .first()
-        .ok_or_else(|| anyhow::anyhow!("{}: no liquid block", CASE.scenario))?;
+        .ok_or_else(|| anyhow::anyhow!("{scenario}: no liquid block"))?;
     let a = block.x[1] - block.x[0];
     let h0 = block.y[1] - block.y[0];
     let d0 = sc.physics.d0;
     let scale = (2.0 * sc.physics.gravity[1].abs() / a).sqrt();
     let end = sc.time.end;
-    let run = crate::simulation::Simulation::new(sc.setup()).run_collecting(opts.threads);
-    completed(&run, CASE.scenario)?;
+    let run = crate::simulation::Simulation::new(sc.setup_in::<V>()).run_collecting(opts.threads);
+    completed(&run, scenario)?;
     let (mut series, mut model, mut height) = (Vec::new(), Vec::new(), Vec::new());
     let mut worst: f64 = 0.0;
     for f in &run.frames {
@@ -161,7 +179,8 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
         }),
         notes: vec![
             format!(
-                "a = {a} m, d0 = a/{}, to T = {} ({} s); {} frames with 1 ≤ T ≤ 3",
+                "{}-D: a = {a} m, d0 = a/{}, to T = {} ({} s); {} frames with 1 ≤ T ≤ 3",
+                V::DIM,
                 trim(a / d0),
                 trim(t_end),
                 trim(end),

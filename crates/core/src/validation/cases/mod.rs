@@ -29,4 +29,5 @@ pub const ALL: &[Case] = &[
     paper_case::CASE,
     paper_convergence::CASE,
     hydrostatic_3d::CASE,
+    dam_break::CASE_3D,
 ];
