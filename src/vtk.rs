@@ -4,6 +4,7 @@
 //! The `.pvd` is rewritten after every frame, so a stopped run leaves a valid series.
 
 use crate::schema::{Field, FieldType};
+use crate::space::Vector;
 use crate::stream::{Consumer, Frame};
 use anyhow::Context;
 use std::fmt::Write as _;
@@ -64,7 +65,7 @@ impl VtkWriter {
 }
 
 /// The `.vtu` text of one frame.
-pub fn vtu(frame: &Frame) -> String {
+pub fn vtu<V: Vector>(frame: &Frame<V>) -> String {
     let n = frame.pos.len();
     let mut s = String::with_capacity(n * 160);
     s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
@@ -109,6 +110,7 @@ pub fn vtu(frame: &Frame) -> String {
             comps,
             &mut (0..n).map(|i| match values.components(i) {
                 (c, 2) => format!("{} {} 0", c[0], c[1]),
+                (c, 3) => format!("{} {} {}", c[0], c[1], c[2]),
                 (c, _) if field.field_type() == FieldType::Scalar => c[0].to_string(),
                 (c, _) => (c[0] as u8).to_string(),
             }),
@@ -132,7 +134,11 @@ pub fn vtu(frame: &Frame) -> String {
         "Float64",
         "position",
         3,
-        &mut frame.pos.iter().map(|p| format!("{} {} 0", p.x, p.y)),
+        // z = 0 in 2-D.
+        &mut frame.pos.iter().map(|p| match V::DIM {
+            3 => format!("{} {} {}", p.x(), p.y(), p.axis(2)),
+            _ => format!("{} {} 0", p.x(), p.y()),
+        }),
     );
     s.push_str("      </Points>\n      <Cells>\n");
     array(
@@ -161,8 +167,8 @@ pub fn vtu(frame: &Frame) -> String {
     s
 }
 
-impl Consumer for VtkWriter {
-    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+impl<V: Vector> Consumer<V> for VtkWriter {
+    fn on_frame(&mut self, f: &Frame<V>) -> anyhow::Result<()> {
         let name = format!("particles_{:05}.vtu", self.written.len());
         let path = self.dir.join(&name);
         let mut out = std::io::BufWriter::new(

@@ -55,9 +55,12 @@ fn run_writes_a_3d_run_with_z_columns() {
     let file = dir.join("small-3d.toml");
     std::fs::write(&file, SMALL_3D).unwrap();
     let out = dir.join("out");
+    let vtk = dir.join("vtk");
     let o = cli()
         .args(["run", "--until", "0.02", "--particles", "--quiet", "--out"])
         .arg(&out)
+        .arg("--vtk")
+        .arg(&vtk)
         .arg(&file)
         .output()
         .unwrap();
@@ -94,6 +97,33 @@ fn run_writes_a_3d_run_with_z_columns() {
     assert!(steps.lines().count() >= 3, "{steps}");
     let probes = std::fs::read_to_string(out.join("probes.csv")).unwrap();
     assert!(probes.starts_with("time_s,step,c_P"), "{probes}");
+    // The VTK series, read by meshio (an independent reader): 3-D points across the
+    // breadth and 3-component velocities.
+    let script = r#"
+import sys, os, meshio, xml.etree.ElementTree as ET
+d = sys.argv[1]
+files = [e.get('file') for e in ET.parse(os.path.join(d, 'particles.pvd')).getroot().iter('DataSet')]
+m = meshio.read(os.path.join(d, files[-1]))
+z = m.points[:, 2]
+print(len(files), len(m.points), round(float(z.min()), 4), round(float(z.max()), 4), m.point_data['velocity'].shape[1])
+"#;
+    let read = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .arg(&vtk)
+        .output()
+        .expect("python3 with meshio");
+    assert!(
+        read.status.success(),
+        "{}",
+        String::from_utf8_lossy(&read.stderr)
+    );
+    let line = String::from_utf8(read.stdout).unwrap();
+    let f: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(f[0], "3", "frames at 0, 0.01, 0.02 s: {line}");
+    assert_eq!(f[1].parse::<usize>().unwrap(), expected, "{line}");
+    // Walls 4 layers thick at each end: z from −3.5 d0 to the breadth + 3.5 d0.
+    assert_eq!((f[2], f[3], f[4]), ("-0.035", "0.095", "3"), "{line}");
 }
 
 #[test]
