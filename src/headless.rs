@@ -317,17 +317,15 @@ pub fn is_3d(opts: &RunOptions) -> anyhow::Result<bool> {
 /// `run` for a 3-D scenario: the same solver thread and stream as a 2-D run, in three
 /// dimensions, into `steps.csv`, `probes.csv`, `summary.json`, `final_state.csv` (or
 /// `last_good_state.csv`) and, with `--particles`, `particles/` (CSV with a z column), with
-/// `--vtk` a VTK series. The 2-D analyses (eddies, surge, deposit), the Rerun record and
-/// checkpoints are not available in 3-D yet, and asking for them is an error that says so.
+/// `--vtk` a VTK series, with `--rrd` a Rerun recording (Points3D). The 2-D analyses
+/// (eddies, surge, deposit) and checkpoints are not available in 3-D yet, and asking for
+/// checkpoints is an error that says so.
 pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
     let not_yet = |flag: &str| {
         anyhow::anyhow!(
-            "{flag}: not available for a 3-D scenario yet (3-D runs write steps.csv, probes.csv, summary.json, final_state.csv and, with --particles and --vtk, particles/ and a VTK series)"
+            "{flag}: not available for a 3-D scenario yet (3-D runs write steps.csv, probes.csv, summary.json, final_state.csv and, with --particles, --vtk and --rrd, particles/, a VTK series and a Rerun recording)"
         )
     };
-    if opts.rrd.is_some() {
-        return Err(not_yet("--rrd"));
-    }
     if opts.checkpoint_every.is_some() {
         return Err(not_yet("--checkpoint-every"));
     }
@@ -366,6 +364,14 @@ pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
             threads,
         )),
     );
+    if let Some(path) = &opts.rrd {
+        let rrd = RrdOptions {
+            arrows: opts.rrd_arrows,
+            eddies: false,
+        };
+        let recorder = RrdRecorder::create_3d(path, rrd)?;
+        wiring.attach("Rerun recording", Box::new(recorder));
+    }
     if let Some(dir) = &opts.vtk {
         wiring.attach("VTK series", Box::new(VtkWriter::create(dir, None)?));
     }

@@ -17,11 +17,13 @@ use crate::analysis::EddySettings;
 use crate::analysis::EddyTracker;
 use crate::schema::{Field, FieldType};
 use crate::solver::{Kind, StepStats};
+use crate::space::Vector;
 use crate::stream::{Consumer, Frame, PressureSample, RunEnd, RunHeader};
 use anyhow::Context;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
+    Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView, Spatial3DView,
+    TimeSeriesView, Vertical,
 };
 use std::path::{Path, PathBuf};
 
@@ -29,7 +31,9 @@ use std::path::{Path, PathBuf};
 /// archetypes of `re_sdk_types`), so that this file reads like Rerun's documentation.
 mod rerun {
     pub use re_sdk::*;
-    pub use re_sdk_types::archetypes::{AnnotationContext, Arrows2D, Points2D, Scalars};
+    pub use re_sdk_types::archetypes::{
+        AnnotationContext, Arrows2D, Arrows3D, Points2D, Points3D, Scalars,
+    };
     pub use re_sdk_types::datatypes::Rgba32;
     pub use re_sdk_types::{AnyValues, components};
 }
@@ -72,8 +76,29 @@ fn class(kind: Kind) -> u16 {
 }
 
 impl RrdRecorder {
-    /// Creates the file (so that a bad path fails before the run) and logs the static parts.
+    /// Creates the file (so that a bad path fails before the run) and logs the static parts,
+    /// for a 2-D run.
     pub fn create(path: &Path, opts: RrdOptions) -> anyhow::Result<Self> {
+        let view = Spatial2DView::new("Particles")
+            .with_origin("/")
+            .with_contents(["/particles/**", "/walls", "/eddies"]);
+        Self::open(path, opts, view.into())
+    }
+
+    /// The same for a 3-D run: the particles in a 3-D view, with the same entity paths and
+    /// scalars as in 2-D (no eddies: they are sought in 2-D runs only).
+    pub fn create_3d(path: &Path, opts: RrdOptions) -> anyhow::Result<RrdRecorder3d> {
+        let opts = RrdOptions {
+            eddies: false,
+            ..opts
+        };
+        let view = Spatial3DView::new("Particles")
+            .with_origin("/")
+            .with_contents(["/particles/**", "/walls"]);
+        Ok(RrdRecorder3d(Self::open(path, opts, view.into())?))
+    }
+
+    fn open(path: &Path, opts: RrdOptions, particles: ContainerLike) -> anyhow::Result<Self> {
         // Fail early, with the path, where the SDK would only report later.
         std::fs::File::create(path)
             .with_context(|| format!("cannot create the recording {}", path.display()))?;
@@ -87,10 +112,7 @@ impl RrdRecorder {
         ]);
         rec.log_static("/", &ctx)?;
         let blueprint = Blueprint::new(Horizontal::new([
-            Spatial2DView::new("Particles")
-                .with_origin("/")
-                .with_contents(["/particles/**", "/walls", "/eddies"])
-                .into(),
+            particles,
             Vertical::new([
                 TimeSeriesView::new("Concentration at the probes")
                     .with_origin("/probes")
@@ -133,6 +155,48 @@ impl RrdRecorder {
         self.rec.set_time_sequence("step", step as i64);
         self.rec.set_duration_secs("sim_time", time);
     }
+
+    /// `solver/v_max`, `solver/dt` and `solver/ppe_iterations` of a step.
+    fn log_step(&self, s: &StepStats) -> anyhow::Result<()> {
+        self.set_time(s.step, s.time);
+        self.rec
+            .log("solver/v_max", &rerun::Scalars::new([s.v_max]))?;
+        self.rec.log("solver/dt", &rerun::Scalars::new([s.dt]))?;
+        self.rec.log(
+            "solver/ppe_iterations",
+            &rerun::Scalars::new([s.ppe_iterations as f64]),
+        )?;
+        Ok(())
+    }
+
+    /// `probes/<name>`: each probe's concentration in the frame.
+    fn log_probes<V>(&self, f: &Frame<V>) -> anyhow::Result<()> {
+        for probe in &f.probes {
+            self.rec.log(
+                format!("probes/{}", probe.name),
+                &rerun::Scalars::new([probe.concentration]),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Per particle `idx`: the speed, and every scalar or flag field of the particle schema.
+fn particle_fields<V: Vector>(f: &Frame<V>, idx: &[usize]) -> rerun::AnyValues {
+    let mut fields = rerun::AnyValues::default().with_component::<rerun::components::Scalar>(
+        "speed",
+        idx.iter().map(|&i| f.vel[i].length()),
+    );
+    for field in Field::ALL {
+        if matches!(field.field_type(), FieldType::Scalar | FieldType::Flag) {
+            let values = f.values(field);
+            fields = fields.with_component::<rerun::components::Scalar>(
+                field.name(),
+                idx.iter().map(|&i| values.components(i).0[0]),
+            );
+        }
+    }
+    fields
 }
 
 impl Consumer for RrdRecorder {
@@ -153,15 +217,7 @@ impl Consumer for RrdRecorder {
     }
 
     fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
-        self.set_time(s.step, s.time);
-        self.rec
-            .log("solver/v_max", &rerun::Scalars::new([s.v_max]))?;
-        self.rec.log("solver/dt", &rerun::Scalars::new([s.dt]))?;
-        self.rec.log(
-            "solver/ppe_iterations",
-            &rerun::Scalars::new([s.ppe_iterations as f64]),
-        )?;
-        Ok(())
+        self.log_step(s)
     }
 
     fn on_pressures(&mut self, s: &PressureSample) -> anyhow::Result<()> {
@@ -212,20 +268,7 @@ impl Consumer for RrdRecorder {
         let points = rerun::Points2D::new(p.clone())
             .with_class_ids(c)
             .with_radii(std::iter::repeat_n(radius, n));
-        // Per particle: the speed, and every scalar or flag field of the particle schema.
-        let mut fields = rerun::AnyValues::default().with_component::<rerun::components::Scalar>(
-            "speed",
-            idx.iter().map(|&i| f.vel[i].length()),
-        );
-        for field in Field::ALL {
-            if matches!(field.field_type(), FieldType::Scalar | FieldType::Flag) {
-                let values = f.values(field);
-                fields = fields.with_component::<rerun::components::Scalar>(
-                    field.name(),
-                    idx.iter().map(|&i| values.components(i).0[0]),
-                );
-            }
-        }
+        let fields = particle_fields(f, &idx);
         self.rec
             .log("particles", &[&points as &dyn rerun::AsComponents, &fields])?;
         if self.opts.arrows {
@@ -238,12 +281,7 @@ impl Consumer for RrdRecorder {
                 &rerun::Arrows2D::from_vectors(v).with_origins(p),
             )?;
         }
-        for probe in &f.probes {
-            self.rec.log(
-                format!("probes/{}", probe.name),
-                &rerun::Scalars::new([probe.concentration]),
-            )?;
-        }
+        self.log_probes(f)?;
         if let (Some((settings, upper)), Some(tracker)) = (&self.eddies, &mut self.tracker) {
             let found = settings.detect(f, *upper);
             let tracked = tracker.push(f.time, found).eddies.clone();
@@ -273,5 +311,65 @@ impl Consumer for RrdRecorder {
 
     fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
         self.flush()
+    }
+}
+
+/// The recording of a 3-D run ([`RrdRecorder::create_3d`]): the particles and walls as
+/// Points3D under the 2-D recording's entity paths, with the same per-particle fields and
+/// scalars.
+pub struct RrdRecorder3d(RrdRecorder);
+
+impl Consumer<DVec3> for RrdRecorder3d {
+    fn on_start(&mut self, header: &RunHeader<DVec3>) -> anyhow::Result<()> {
+        self.0.d0 = header.d0();
+        Ok(())
+    }
+
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.0.log_step(s)
+    }
+
+    fn on_frame(&mut self, f: &Frame<DVec3>) -> anyhow::Result<()> {
+        let this = &mut self.0;
+        this.set_time(f.step, f.time);
+        let radius = 0.5 * this.d0 as f32;
+        let at = |i: usize| {
+            let p = f.pos[i];
+            [p.x as f32, p.y as f32, p.z as f32]
+        };
+        let walls = f.kind.iter().filter(|&&k| k == Kind::Wall).count();
+        if this.walls_logged != Some(walls) {
+            let idx: Vec<usize> = (0..f.pos.len())
+                .filter(|&i| f.kind[i] == Kind::Wall)
+                .collect();
+            let walls_now = rerun::Points3D::new(idx.iter().map(|&i| at(i)))
+                .with_class_ids(idx.iter().map(|_| WALL))
+                .with_radii([radius]);
+            this.rec.log("walls", &walls_now)?;
+            this.walls_logged = Some(walls);
+        }
+        let idx: Vec<usize> = (0..f.pos.len()).filter(|&i| f.kind[i].is_fluid()).collect();
+        let p: Vec<[f32; 3]> = idx.iter().map(|&i| at(i)).collect();
+        let points = rerun::Points3D::new(p.clone())
+            .with_class_ids(idx.iter().map(|&i| class(f.kind[i])))
+            .with_radii(std::iter::repeat_n(radius, idx.len()));
+        let fields = particle_fields(f, &idx);
+        this.rec
+            .log("particles", &[&points as &dyn rerun::AsComponents, &fields])?;
+        if this.opts.arrows {
+            let v: Vec<[f32; 3]> = idx
+                .iter()
+                .map(|&i| (f.vel[i] * 0.05).as_vec3().to_array())
+                .collect();
+            this.rec.log(
+                "particles/velocity",
+                &rerun::Arrows3D::from_vectors(v).with_origins(p),
+            )?;
+        }
+        this.log_probes(f)
+    }
+
+    fn on_end(&mut self, _end: &RunEnd<DVec3>) -> anyhow::Result<()> {
+        self.0.flush()
     }
 }

@@ -1,5 +1,6 @@
-//! 3-D scenarios through the CLI (issue 32): `run` writes its files with a z column, the
-//! commands that handle 2-D only say so, and bad 3-D fields are errors that name them.
+//! 3-D scenarios through the CLI (issue 32): `run` writes its files with a z column, a VTK
+//! series and a Rerun recording that their own readers accept, the commands that handle 2-D
+//! only say so, and bad 3-D fields are errors that name them.
 
 use sediment_mps::scenario::Scenario;
 use std::process::Command;
@@ -56,11 +57,14 @@ fn run_writes_a_3d_run_with_z_columns() {
     std::fs::write(&file, SMALL_3D).unwrap();
     let out = dir.join("out");
     let vtk = dir.join("vtk");
+    let rrd = dir.join("run.rrd");
     let o = cli()
         .args(["run", "--until", "0.02", "--particles", "--quiet", "--out"])
         .arg(&out)
         .arg("--vtk")
         .arg(&vtk)
+        .arg("--rrd")
+        .arg(&rrd)
         .arg(&file)
         .output()
         .unwrap();
@@ -124,6 +128,33 @@ print(len(files), len(m.points), round(float(z.min()), 4), round(float(z.max()),
     assert_eq!(f[1].parse::<usize>().unwrap(), expected, "{line}");
     // Walls 4 layers thick at each end: z from −3.5 d0 to the breadth + 3.5 d0.
     assert_eq!((f[2], f[3], f[4]), ("-0.035", "0.095", "3"), "{line}");
+    // The Rerun recording, checked by the official CLI: valid, and its particles and walls
+    // are 3-D points (Position3D), under the 2-D recording's entity paths.
+    let verify = Command::new("rerun")
+        .args(["rrd", "verify"])
+        .arg(&rrd)
+        .output()
+        .expect("the `rerun` CLI (pip install rerun-sdk==0.36.3)");
+    assert!(
+        verify.status.success(),
+        "{}",
+        String::from_utf8_lossy(&verify.stderr)
+    );
+    let print = Command::new("rerun")
+        .args(["rrd", "print", "-v"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    let listing = String::from_utf8_lossy(&print.stdout);
+    for entity in [
+        "/particles",
+        "/walls",
+        "/probes/P",
+        "/solver/ppe_iterations",
+    ] {
+        assert!(listing.contains(entity), "no {entity} in the recording");
+    }
+    assert!(listing.contains("Points3D"), "no Points3D in the recording");
 }
 
 #[test]
@@ -142,15 +173,24 @@ fn two_d_only_commands_and_outputs_refuse_a_3d_scenario_by_name() {
     );
     assert!(!err.contains("panicked"), "{err}");
     let o = cli()
-        .args(["run", "hydrostatic-3d", "--until", "0.01", "--rrd"])
-        .arg(dir.join("a.rrd"))
+        .args([
+            "run",
+            "hydrostatic-3d",
+            "--until",
+            "0.01",
+            "--checkpoint-every",
+            "0.005",
+        ])
         .arg("--out")
         .arg(dir.join("run"))
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
-    assert_mentions(&err, &["--rrd", "not available for a 3-D scenario"]);
+    assert_mentions(
+        &err,
+        &["--checkpoint-every", "not available for a 3-D scenario"],
+    );
     let o = cli().args(["check", "hydrostatic-3d"]).output().unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
