@@ -286,51 +286,81 @@ pub fn run_with(
     Ok(RunReport { end, simulation })
 }
 
-/// The scenario `opts` names as `run` would run it (reseeded, under its scheme, refined),
-/// with its label; from the checkpoint for a resumed run.
-fn scenario_of(opts: &RunOptions) -> anyhow::Result<(String, String, Scenario)> {
-    let (text, file) = match &opts.resume {
-        Some(path) => {
-            let ck = Checkpoint::load(path)?;
-            (ck.scenario_toml, ck.scenario_file)
-        }
-        None => scenario_text(
-            &opts.scenario,
-            opts.seed,
-            opts.refine,
-            opts.scheme.as_deref(),
-        )?,
-    };
-    let scenario = Scenario::from_toml(&text, &file)?;
-    Ok((text, file, scenario))
-}
-
-/// Whether `opts` runs a 3-D scenario (`dimensions = 3`).
+/// Whether `opts` runs a 3-D scenario (`dimensions = 3`), or resumes a 3-D checkpoint.
 pub fn is_3d(opts: &RunOptions) -> anyhow::Result<bool> {
-    if opts.resume.is_some() {
-        // A 3-D run writes no checkpoints ([`run_3d`] refuses them), so a checkpoint is 2-D.
-        return Ok(false);
+    if let Some(path) = &opts.resume {
+        return Ok(crate::checkpoint::dimensions_of(path)? == 3);
     }
-    Ok(scenario_of(opts)?.2.dimensions == 3)
+    let (text, file) = scenario_text(
+        &opts.scenario,
+        opts.seed,
+        opts.refine,
+        opts.scheme.as_deref(),
+    )?;
+    Ok(Scenario::from_toml(&text, &file)?.dimensions == 3)
 }
 
 /// `run` for a 3-D scenario: the same solver thread and stream as a 2-D run, in three
 /// dimensions, into `steps.csv`, `probes.csv`, `summary.json`, `final_state.csv` (or
 /// `last_good_state.csv`) and, with `--particles`, `particles/` (CSV with a z column), with
-/// `--vtk` a VTK series, with `--rrd` a Rerun recording (Points3D). The 2-D analyses
-/// (eddies, surge, deposit) and checkpoints are not available in 3-D yet, and asking for
-/// checkpoints is an error that says so.
+/// `--vtk` a VTK series, with `--rrd` a Rerun recording (Points3D), and checkpoints as a
+/// 2-D run writes them (`--checkpoint-every`, and a last one when stopped), from which
+/// `--resume` continues bit for bit. The 2-D analyses (eddies, surge, deposit) are not made
+/// in 3-D yet.
 pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
-    let not_yet = |flag: &str| {
-        anyhow::anyhow!(
-            "{flag}: not available for a 3-D scenario yet (3-D runs write steps.csv, probes.csv, summary.json, final_state.csv and, with --particles, --vtk and --rrd, particles/, a VTK series and a Rerun recording)"
-        )
-    };
-    if opts.checkpoint_every.is_some() {
-        return Err(not_yet("--checkpoint-every"));
+    for (set, flag, why) in [
+        (
+            opts.seed.is_some(),
+            "--seed",
+            "a resumed run keeps the seeds it started with",
+        ),
+        (
+            opts.refine.is_some(),
+            "--refine",
+            "a resumed run keeps the resolution it started with",
+        ),
+        (
+            opts.scheme.is_some(),
+            "--scheme",
+            "a resumed run keeps the scheme it started with",
+        ),
+    ] {
+        if set && opts.resume.is_some() {
+            bail!("{flag} and --resume: {why}");
+        }
     }
-    let (text, file, scenario) = scenario_of(opts)?;
+    if let Some(e) = opts.checkpoint_every
+        && !(e.is_finite() && e > 0.0)
+    {
+        bail!("--checkpoint-every {e}: must be a positive number of seconds");
+    }
+    let (text, file, resumed) = match &opts.resume {
+        Some(path) => {
+            let ck = crate::checkpoint::Checkpoint::<DVec3>::load_in(path)?;
+            let label = format!(
+                "{} (from the checkpoint {})",
+                ck.scenario_file,
+                path.display()
+            );
+            (ck.scenario_toml, label, Some((ck.state, ck.end_time)))
+        }
+        None => {
+            let (text, file) = scenario_text(
+                &opts.scenario,
+                opts.seed,
+                opts.refine,
+                opts.scheme.as_deref(),
+            )?;
+            (text, file, None)
+        }
+    };
+    let scenario = Scenario::from_toml(&text, &file)?;
     let mut setup = scenario.setup_in::<DVec3>();
+    let time_origin = setup.state.time;
+    if let Some((state, end_time)) = resumed {
+        setup.state = state;
+        setup.end_time = end_time;
+    }
     if let Some(t) = opts.until {
         if !(t.is_finite() && t > setup.state.time) {
             bail!(
@@ -346,24 +376,29 @@ pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
         .with_context(|| format!("cannot write {}", scenario_copy.display()))?;
     let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
     let out = &opts.out;
+    // A run resumed into the folder its first part wrote keeps that part's series.
+    let history = match opts.resume {
+        Some(_) => {
+            let start = setup.state.time;
+            let again =
+                crate::simulation::frame_at_start(time_origin, setup.output_interval, start);
+            Some(crate::output::History::keep(out, start, again)?)
+        }
+        None => None,
+    };
+    let resumed = history.is_some();
     let mut wiring = Wiring::<DVec3>::new();
     wiring.attach(
         "steps.csv",
-        Box::new(StepLog::create(&out.join("steps.csv"), false)?),
+        Box::new(StepLog::create(&out.join("steps.csv"), resumed)?),
     );
     wiring.attach(
         "probes.csv",
-        Box::new(ProbeLog::create(&out.join("probes.csv"), false)?),
+        Box::new(ProbeLog::create(&out.join("probes.csv"), resumed)?),
     );
-    wiring.attach(
-        "summary.json",
-        Box::new(crate::output::Summary3dWriter::new(
-            out,
-            &scenario.name,
-            &file,
-            threads,
-        )),
-    );
+    let mut summary = crate::output::Summary3dWriter::new(out, &scenario.name, &file, threads);
+    summary.resumed_from_s = history.as_ref().map(|h| h.resumed_at);
+    wiring.attach("summary.json", Box::new(summary));
     if let Some(path) = &opts.rrd {
         let rrd = RrdOptions {
             arrows: opts.rrd_arrows,
@@ -373,10 +408,13 @@ pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
         wiring.attach("Rerun recording", Box::new(recorder));
     }
     if let Some(dir) = &opts.vtk {
-        wiring.attach("VTK series", Box::new(VtkWriter::create(dir, None)?));
+        wiring.attach(
+            "VTK series",
+            Box::new(VtkWriter::create(dir, history.as_ref())?),
+        );
     }
     if opts.particle_frames {
-        let writer = ParticleFrames::create(&out.join("particles"), None)?;
+        let writer = ParticleFrames::create(&out.join("particles"), history.as_ref())?;
         wiring.attach("particles/", Box::new(writer));
     }
     if opts.progress {
@@ -390,7 +428,16 @@ pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
         .stop
         .clone()
         .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
-    let sim = Simulation::new(setup);
+    let end_time = setup.end_time;
+    let mut sim = Simulation::new(setup);
+    sim.time_origin = time_origin;
+    sim.checkpoints = Some(CheckpointPlan {
+        dir: opts.out.join("checkpoints"),
+        every: opts.checkpoint_every,
+        scenario_file: file,
+        scenario_toml: text,
+        end_time,
+    });
     let (stream, consumers) = wiring.finish();
     let (_, end) = sim
         .spawn(stream, stop, opts.threads)

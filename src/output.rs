@@ -895,6 +895,10 @@ pub struct Summary3d<'a> {
     pub timings: &'a crate::pipeline::TimingReport,
     pub probes: &'a [crate::analysis::ProbeRecord],
     pub peak_memory_mib: Option<f64>,
+    /// For a run resumed into its own output folder: the time (s) it resumed at; the
+    /// summary covers the resumed part (the series files cover the whole run).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resumed_from_s: Option<f64>,
 }
 
 /// At the end of a 3-D run: `summary.json` ([`Summary3d`]) and the particles of the last
@@ -911,6 +915,8 @@ pub struct Summary3dWriter {
     iter_max: usize,
     steps: u64,
     probes: crate::analysis::ProbeRecords,
+    /// Where a resumed run started ([`Summary3d::resumed_from_s`]).
+    pub resumed_from_s: Option<f64>,
 }
 
 impl Summary3dWriter {
@@ -926,6 +932,7 @@ impl Summary3dWriter {
             iter_max: 0,
             steps: 0,
             probes: Default::default(),
+            resumed_from_s: None,
         }
     }
 }
@@ -968,6 +975,7 @@ impl Consumer<glam::DVec3> for Summary3dWriter {
             timings: &end.timings,
             probes: self.probes.records(),
             peak_memory_mib: peak_memory_mib(),
+            resumed_from_s: self.resumed_from_s,
         };
         let path = self.dir.join("summary.json");
         let mut out = create(&path)?;

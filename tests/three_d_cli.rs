@@ -178,8 +178,7 @@ fn two_d_only_commands_and_outputs_refuse_a_3d_scenario_by_name() {
             "hydrostatic-3d",
             "--until",
             "0.01",
-            "--checkpoint-every",
-            "0.005",
+            "--checkpoint-every=-1",
         ])
         .arg("--out")
         .arg(dir.join("run"))
@@ -187,10 +186,7 @@ fn two_d_only_commands_and_outputs_refuse_a_3d_scenario_by_name() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
-    assert_mentions(
-        &err,
-        &["--checkpoint-every", "not available for a 3-D scenario"],
-    );
+    assert_mentions(&err, &["--checkpoint-every -1", "positive number"]);
     let o = cli().args(["check", "hydrostatic-3d"]).output().unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -232,4 +228,48 @@ fn bad_3d_fields_are_errors_that_name_them() {
     Scenario::from_toml(&halves, "halves.toml").unwrap();
     let overlap = halves.replace("z = [0.03, 0.06]", "z = [0.02, 0.05]");
     assert_mentions(&error_of(&overlap), &["blocks[1]", "overlaps blocks[0]"]);
+}
+
+/// A 3-D run stopped at a checkpoint and resumed into its own folder leaves the files a
+/// straight run does, bit for bit (the state, the steps, the probes).
+#[test]
+fn a_resumed_3d_run_is_bit_identical_to_a_straight_one() {
+    let dir = scratch("resume");
+    let file = dir.join("small-3d.toml");
+    std::fs::write(&file, SMALL_3D).unwrap();
+    let run = |args: &[&str], out: &std::path::Path| {
+        let o = cli()
+            .args(["run", "--quiet", "--threads", "2"])
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (straight, parts) = (dir.join("straight"), dir.join("parts"));
+    let f = file.to_str().unwrap();
+    run(&[f, "--until", "0.03"], &straight);
+    run(
+        &[f, "--until", "0.03", "--checkpoint-every", "0.01"],
+        &parts,
+    );
+    let mut cks: Vec<_> = std::fs::read_dir(parts.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains("checkpoint_t"))
+        .collect();
+    cks.sort();
+    assert!(cks.len() >= 2, "{cks:?}");
+    // From the first checkpoint (t = 0.01 s) to the checkpoint's end time, 0.03 s.
+    run(&["--resume", cks[0].to_str().unwrap()], &parts);
+    for name in ["final_state.csv", "steps.csv", "probes.csv"] {
+        let a = std::fs::read(straight.join(name)).unwrap();
+        let b = std::fs::read(parts.join(name)).unwrap();
+        assert!(a == b, "{name} differs after the resume");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(parts.join("summary.json")).unwrap())
+            .unwrap();
+    assert!((summary["resumed_from_s"].as_f64().unwrap() - 0.01).abs() < 1e-3);
 }

@@ -75,6 +75,33 @@ impl CheckpointPlan {
     }
 }
 
+/// The dimensions (2 or 3) of the run a checkpoint file holds, from its scenario, before its
+/// state is read (a 3-D state does not read as a 2-D one).
+pub fn dimensions_of(path: &Path) -> anyhow::Result<u32> {
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("cannot read the checkpoint {}", path.display()))?;
+    let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: the checkpoint is damaged (not valid JSON: {e})",
+            path.display()
+        )
+    })?;
+    let text = value
+        .get("scenario_toml")
+        .and_then(|t| t.as_str())
+        .ok_or_else(|| anyhow::anyhow!("{}: not a sediment-mps checkpoint", path.display()))?;
+    let table: toml::Table = text.parse().map_err(|e| {
+        anyhow::anyhow!(
+            "{}: the checkpoint's scenario does not parse: {e}",
+            path.display()
+        )
+    })?;
+    Ok(table
+        .get("dimensions")
+        .and_then(|d| d.as_integer())
+        .map_or(2, |d| d as u32))
+}
+
 impl Checkpoint {
     /// Reads and checks a 2-D checkpoint file: format, version and checksum.
     pub fn load(path: &Path) -> anyhow::Result<Checkpoint> {
