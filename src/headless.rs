@@ -308,6 +308,18 @@ pub fn is_3d(opts: &RunOptions) -> anyhow::Result<bool> {
 /// `--resume` continues bit for bit. The 2-D analyses (eddies, surge, deposit) are not made
 /// in 3-D yet.
 pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
+    run_3d_with(opts, Vec::new)
+}
+
+/// A consumer of a 3-D run that a caller adds (the figures of its mid-plane, through
+/// [`crate::stream::MidPlane`]), with its name for error messages.
+pub type ExtraConsumer3d = (&'static str, Box<dyn Consumer<DVec3>>);
+
+/// As [`run_3d`], with more consumers on the stream.
+pub fn run_3d_with(
+    opts: &RunOptions,
+    extra: impl FnOnce() -> Vec<ExtraConsumer3d>,
+) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
     for (set, flag, why) in [
         (
             opts.seed.is_some(),
@@ -416,6 +428,9 @@ pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
     if opts.particle_frames {
         let writer = ParticleFrames::create(&out.join("particles"), history.as_ref())?;
         wiring.attach("particles/", Box::new(writer));
+    }
+    for (name, consumer) in extra() {
+        wiring.attach(name, consumer);
     }
     if opts.progress {
         let progress = Progress3d {

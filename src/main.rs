@@ -835,6 +835,23 @@ fn figures(args: FiguresArgs) -> anyhow::Result<()> {
             o
         });
     let opts = run_options(scenario, &out, flags);
+    if headless::is_3d(&opts)? {
+        // A 3-D run's figures are its mid-plane's, drawn as a 2-D run's are.
+        let spec = sediment_mps::figures::FigureSpec::paper(out.clone(), frames);
+        let collector = sediment_mps::figures::FigureCollector::new(spec)?;
+        let end = headless::run_3d_with(&opts, || {
+            let plane = sediment_mps::stream::MidPlane::new(Box::new(collector));
+            vec![("figures of the mid-plane", Box::new(plane) as _)]
+        })?;
+        eprintln!(
+            "{} steps to t = {:.4} s in {:.2} s wall time; figures of the mid-plane and data in {}",
+            end.steps,
+            end.time,
+            end.wall_seconds,
+            out.display()
+        );
+        return headless::outcome_result(&end, &out);
+    }
     for opts in std::iter::once(opts).chain(beside) {
         let dir = opts.out.clone();
         let report = headless::run_with(&opts, |_, _| {

@@ -161,15 +161,28 @@ print(len(files), len(m.points), round(float(z.min()), 4), round(float(z.max()),
 fn two_d_only_commands_and_outputs_refuse_a_3d_scenario_by_name() {
     let dir = scratch("refuse");
     let o = cli()
-        .args(["figures", "hydrostatic-3d", "--out"])
-        .arg(dir.join("figs"))
+        .args([
+            "convergence",
+            "hydrostatic-3d",
+            "--refine",
+            "1,2",
+            "--until",
+            "0.001",
+        ])
+        .arg("--out")
+        .arg(dir.join("convergence"))
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert_mentions(
         &err,
-        &["dimensions", "2-D scenarios only", "sediment-mps run"],
+        &[
+            "dimensions",
+            "2-D scenarios only",
+            "sediment-mps run",
+            "figures",
+        ],
     );
     assert!(!err.contains("panicked"), "{err}");
     let o = cli()
@@ -272,4 +285,34 @@ fn a_resumed_3d_run_is_bit_identical_to_a_straight_one() {
         serde_json::from_str(&std::fs::read_to_string(parts.join("summary.json")).unwrap())
             .unwrap();
     assert!((summary["resumed_from_s"].as_f64().unwrap() - 0.01).abs() < 1e-3);
+}
+
+/// `figures` of a 3-D run draws its mid-plane as a 2-D run's figures (the layer nearest
+/// the mid-breadth): Fig. 1's first panel at 0.2 s, Fig. 4 and its series.
+#[test]
+fn figures_of_a_3d_run_draw_its_mid_plane() {
+    let dir = scratch("figures");
+    let file = dir.join("small-3d.toml");
+    std::fs::write(&file, SMALL_3D).unwrap();
+    let out = dir.join("figs");
+    let o = cli()
+        .args(["figures", "--until", "0.21", "--quiet", "--out"])
+        .arg(&out)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fig1 = image::open(out.join("fig1.png"))
+        .expect("fig1.png")
+        .to_rgba8();
+    assert!(fig1.width() >= 1000 && fig1.height() >= 400);
+    // The slice's water and walls are drawn: many pixels that are not background.
+    let drawn = fig1
+        .pixels()
+        .filter(|p| p.0[..3] != [245, 245, 245] && p.0[..3] != [255, 255, 255])
+        .count();
+    assert!(drawn > 10_000, "only {drawn} drawn pixels");
+    let csv = std::fs::read_to_string(out.join("fig4.csv")).unwrap();
+    assert!(csv.starts_with("time_s,c_P"), "{csv}");
+    assert!(out.join("summary.json").exists() && out.join("steps.csv").exists());
 }

@@ -381,3 +381,89 @@ fn dispatch<V>(consumer: &mut dyn Consumer<V>, msg: &Message<V>) -> anyhow::Resu
         Message::End(e) => consumer.on_end(e),
     }
 }
+
+/// A 2-D consumer fed the mid-plane of a 3-D run (issue 32's figures): each frame's layer of
+/// particles nearest the tank's mid-breadth (z within [b/2 − d0/2, b/2 + d0/2)), with their
+/// x and y, and the run header and end in the plane. Every 2-D figure and analysis then
+/// reads the slice as it reads a 2-D run.
+pub struct MidPlane {
+    inner: Box<dyn Consumer>,
+    /// The slice's lower and upper z (m), from the run header.
+    window: (f64, f64),
+}
+
+impl MidPlane {
+    pub fn new(inner: Box<dyn Consumer>) -> Self {
+        Self {
+            inner,
+            window: (0.0, 0.0),
+        }
+    }
+
+    /// The particles of `f` in the slice, in the plane.
+    pub fn slice(f: &Frame<glam::DVec3>, window: (f64, f64)) -> Frame {
+        let keep: Vec<usize> = (0..f.pos.len())
+            .filter(|&i| (window.0..window.1).contains(&f.pos[i].z))
+            .collect();
+        let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        Frame {
+            time: f.time,
+            step: f.step,
+            pos: keep.iter().map(|&i| f.pos[i].truncate()).collect(),
+            vel: keep.iter().map(|&i| f.vel[i].truncate()).collect(),
+            pressure: pick(&f.pressure),
+            kind: keep.iter().map(|&i| f.kind[i]).collect(),
+            free_surface: keep.iter().map(|&i| f.free_surface[i]).collect(),
+            number_density: pick(&f.number_density),
+            concentration: pick(&f.concentration),
+            body: keep
+                .iter()
+                .filter_map(|&i| f.body.get(i).copied())
+                .collect(),
+            bodies: Vec::new(),
+            probes: f.probes.clone(),
+        }
+    }
+}
+
+impl Consumer<glam::DVec3> for MidPlane {
+    fn on_start(&mut self, h: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
+        let (mid, half) = (0.5 * h.tank.z, 0.5 * h.params.d0);
+        self.window = (mid - half, mid + half);
+        let plane = RunHeader {
+            scenario: h.scenario.clone(),
+            params: h.params.in_plane(),
+            tank: h.tank.truncate(),
+            frame_interval: h.frame_interval,
+            time_origin: h.time_origin,
+            start_time: h.start_time,
+            end_time: h.end_time,
+            liquid: h.liquid,
+            solid: h.solid,
+            wall: h.wall,
+            probes: h.probes.clone(),
+            pressure_probes: h.pressure_probes.clone(),
+        };
+        self.inner.on_start(&plane)
+    }
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.inner.on_step(s)
+    }
+    fn on_frame(&mut self, f: &Frame<glam::DVec3>) -> anyhow::Result<()> {
+        self.inner.on_frame(&Self::slice(f, self.window))
+    }
+    fn on_end(&mut self, e: &RunEnd<glam::DVec3>) -> anyhow::Result<()> {
+        let end = RunEnd {
+            outcome: e.outcome.clone(),
+            steps: e.steps,
+            time: e.time,
+            wall_seconds: e.wall_seconds,
+            timings: e.timings.clone(),
+            last_good: e
+                .last_good
+                .as_ref()
+                .map(|f| Arc::new(Self::slice(f, self.window))),
+        };
+        self.inner.on_end(&end)
+    }
+}

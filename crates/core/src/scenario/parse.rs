@@ -149,7 +149,7 @@ impl Scenario {
             file,
             "dimensions",
             format!(
-                "{command} handles 2-D scenarios only, and this one is 3-D (dimensions = {}); `sediment-mps run` runs it headless (steps.csv, probes.csv, summary.json, final_state.csv, with --particles particles/ with a z column, with --vtk a 3-D VTK series)",
+                "{command} handles 2-D scenarios only, and this one is 3-D (dimensions = {}); `sediment-mps run` runs it headless (its series, particle CSVs with a z column, VTK, Rerun and checkpoints) and `sediment-mps figures` draws its mid-plane",
                 self.dimensions
             ),
         ))

@@ -411,6 +411,37 @@ fn default_reorder_every() -> u32 {
     REORDER_EVERY
 }
 
+impl Params<glam::DVec3> {
+    /// The parameters in the x–y plane (gravity and the domain without their z; no
+    /// bodies, which 3-D scenarios do not have): what a 2-D consumer of a 3-D run's
+    /// mid-plane reads ([`crate::stream::MidPlane`]).
+    pub fn in_plane(&self) -> Params {
+        Params {
+            d0: self.d0,
+            gravity: self.gravity.truncate(),
+            viscosity: self.viscosity,
+            density_liquid: self.density_liquid,
+            density_solid: self.density_solid,
+            re_number_density: self.re_number_density,
+            re_gradient: self.re_gradient,
+            re_viscous: self.re_viscous,
+            re_ppe_laplacian: self.re_ppe_laplacian,
+            surface_beta: self.surface_beta,
+            courant: self.courant,
+            max_dt: self.max_dt,
+            min_dt: self.min_dt,
+            max_speed: self.max_speed,
+            stabilization: self.stabilization.clone(),
+            ppe_tolerance: self.ppe_tolerance,
+            ppe_max_iterations: self.ppe_max_iterations,
+            ppe_preconditioner: self.ppe_preconditioner,
+            domain: self.domain.map(|d| d.truncate()),
+            bodies: Vec::new(),
+            reorder_every: self.reorder_every,
+        }
+    }
+}
+
 impl<V> Params<V> {
     /// The density of a particle's phase; walls count as liquid (they bound it).
     #[inline]
