@@ -228,6 +228,13 @@ fn bad_3d_fields_are_errors_that_name_them() {
             .replace("y = [0.0, 0.06]", "y = [0.0, 0.06]\nz = [0.0, 0.06]"),
     );
     assert_mentions(&msg, &["blocks[0].z", "set dimensions = 3"]);
+    // A 3-D case too large for the machine is refused before allocation: at d0 = 0.1 mm the
+    // small tank holds 3.6e8 water particles, 5 KiB each (about 1.7 TiB).
+    let huge = SMALL_3D.replace("d0 = 0.01", "d0 = 0.0001");
+    assert_mentions(
+        &error_of(&huge),
+        &["physics.d0", "particles", "GiB", "available"],
+    );
     // What 3-D does not have yet is refused by name.
     let body = format!(
         "{SMALL_3D}\n[[bodies]]\nname = \"lid\"\nfree = \"heave\"\nmass = 1.0\n[[bodies.blocks]]\nx = [0.0, 0.02]\ny = [0.08, 0.09]\n"
