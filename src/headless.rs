@@ -10,11 +10,12 @@ use crate::rrd::{RrdOptions, RrdRecorder};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 use crate::solver::StepStats;
+use crate::space::Vector;
 use crate::stream::{Consumer, Frame, Outcome, RunEnd};
 use crate::vtk::VtkWriter;
 use crate::wiring::Wiring;
 use anyhow::{Context, bail};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -230,59 +231,27 @@ pub fn run_with(
     opts: &RunOptions,
     extra: impl FnOnce(&Scenario, &crate::scenario::Setup) -> anyhow::Result<Vec<ExtraConsumer>>,
 ) -> anyhow::Result<RunReport> {
-    let LoadedRun {
-        text,
-        file,
-        scenario,
-        setup,
-        time_origin,
-    } = load(opts)?;
-    prepare_output_dir(&opts.out)?;
-    // The scenario as it runs, beside its outputs: to reproduce the run, and for
-    // `figures --from-run`.
-    let scenario_copy = opts.out.join(crate::replay::SCENARIO_FILE);
-    std::fs::write(&scenario_copy, &text)
-        .with_context(|| format!("cannot write {}", scenario_copy.display()))?;
+    let run = load::<DVec2>(opts)?;
+    let history = run.prepare_output(opts)?;
     let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
     let mut wiring = Wiring::new();
-    // A run resumed into the folder its first part wrote keeps that part's series.
-    let history = match opts.resume {
-        Some(_) => {
-            let start = setup.state.time;
-            let again =
-                crate::simulation::frame_at_start(time_origin, setup.output_interval, start);
-            Some(crate::output::History::keep(&opts.out, start, again)?)
-        }
-        None => None,
-    };
-    attach_outputs(&mut wiring, opts, &scenario.name, &file, threads, history)?;
-    for (name, consumer) in extra(&scenario, &setup)? {
+    let (scenario, setup) = (&run.scenario, &run.setup);
+    attach_outputs(
+        &mut wiring,
+        opts,
+        &scenario.name,
+        &run.file,
+        threads,
+        history,
+    )?;
+    for (name, consumer) in extra(scenario, setup)? {
         wiring.attach(name, consumer);
     }
     if opts.progress {
         let progress = Progress::new(setup.state.time, setup.end_time);
         wiring.attach("progress", Box::new(progress));
     }
-    let stop = opts
-        .stop
-        .clone()
-        .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
-    let end_time = setup.end_time;
-    let mut sim = Simulation::new(setup);
-    sim.time_origin = time_origin;
-    sim.checkpoints = Some(CheckpointPlan {
-        dir: opts.out.join("checkpoints"),
-        every: opts.checkpoint_every,
-        scenario_file: file,
-        scenario_toml: text,
-        end_time,
-    });
-    let (stream, consumers) = wiring.finish();
-    let (simulation, end) = sim
-        .spawn(stream, stop, opts.threads)
-        .join()
-        .map_err(|_| anyhow::anyhow!("the solver thread panicked"))?;
-    consumers.join()?;
+    let (simulation, end) = run.spawn(opts, wiring)?;
     Ok(RunReport { end, simulation })
 }
 
@@ -320,84 +289,10 @@ pub fn run_3d_with(
     opts: &RunOptions,
     extra: impl FnOnce() -> Vec<ExtraConsumer3d>,
 ) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
-    for (set, flag, why) in [
-        (
-            opts.seed.is_some(),
-            "--seed",
-            "a resumed run keeps the seeds it started with",
-        ),
-        (
-            opts.refine.is_some(),
-            "--refine",
-            "a resumed run keeps the resolution it started with",
-        ),
-        (
-            opts.scheme.is_some(),
-            "--scheme",
-            "a resumed run keeps the scheme it started with",
-        ),
-    ] {
-        if set && opts.resume.is_some() {
-            bail!("{flag} and --resume: {why}");
-        }
-    }
-    if let Some(e) = opts.checkpoint_every
-        && !(e.is_finite() && e > 0.0)
-    {
-        bail!("--checkpoint-every {e}: must be a positive number of seconds");
-    }
-    let (text, file, resumed) = match &opts.resume {
-        Some(path) => {
-            let ck = crate::checkpoint::Checkpoint::<DVec3>::load_in(path)?;
-            let label = format!(
-                "{} (from the checkpoint {})",
-                ck.scenario_file,
-                path.display()
-            );
-            (ck.scenario_toml, label, Some((ck.state, ck.end_time)))
-        }
-        None => {
-            let (text, file) = scenario_text(
-                &opts.scenario,
-                opts.seed,
-                opts.refine,
-                opts.scheme.as_deref(),
-            )?;
-            (text, file, None)
-        }
-    };
-    let scenario = Scenario::from_toml(&text, &file)?;
-    let mut setup = scenario.setup_in::<DVec3>();
-    let time_origin = setup.state.time;
-    if let Some((state, end_time)) = resumed {
-        setup.state = state;
-        setup.end_time = end_time;
-    }
-    if let Some(t) = opts.until {
-        if !(t.is_finite() && t > setup.state.time) {
-            bail!(
-                "--until {t}: must be later than the start time {} s",
-                setup.state.time
-            );
-        }
-        setup.end_time = t;
-    }
-    prepare_output_dir(&opts.out)?;
-    let scenario_copy = opts.out.join(crate::replay::SCENARIO_FILE);
-    std::fs::write(&scenario_copy, &text)
-        .with_context(|| format!("cannot write {}", scenario_copy.display()))?;
+    let run = load::<DVec3>(opts)?;
+    let history = run.prepare_output(opts)?;
     let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
     let out = &opts.out;
-    // A run resumed into the folder its first part wrote keeps that part's series.
-    let history = match opts.resume {
-        Some(_) => {
-            let start = setup.state.time;
-            let again =
-                crate::simulation::frame_at_start(time_origin, setup.output_interval, start);
-            Some(crate::output::History::keep(out, start, again)?)
-        }
-        None => None,
-    };
     let resumed = history.is_some();
     let mut wiring = Wiring::<DVec3>::new();
     wiring.attach(
@@ -408,7 +303,8 @@ pub fn run_3d_with(
         "probes.csv",
         Box::new(ProbeLog::create(&out.join("probes.csv"), resumed)?),
     );
-    let mut summary = crate::output::Summary3dWriter::new(out, &scenario.name, &file, threads);
+    let mut summary =
+        crate::output::Summary3dWriter::new(out, &run.scenario.name, &run.file, threads);
     summary.resumed_from_s = history.as_ref().map(|h| h.resumed_at);
     wiring.attach("summary.json", Box::new(summary));
     if let Some(path) = &opts.rrd {
@@ -434,43 +330,73 @@ pub fn run_3d_with(
     }
     if opts.progress {
         let progress = Progress3d {
-            line: ProgressLine::new(setup.state.time, setup.end_time),
+            line: ProgressLine::new(run.setup.state.time, run.setup.end_time),
             probes: Default::default(),
         };
         wiring.attach("progress", Box::new(progress));
     }
-    let stop = opts
-        .stop
-        .clone()
-        .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
-    let end_time = setup.end_time;
-    let mut sim = Simulation::new(setup);
-    sim.time_origin = time_origin;
-    sim.checkpoints = Some(CheckpointPlan {
-        dir: opts.out.join("checkpoints"),
-        every: opts.checkpoint_every,
-        scenario_file: file,
-        scenario_toml: text,
-        end_time,
-    });
-    let (stream, consumers) = wiring.finish();
-    let (_, end) = sim
-        .spawn(stream, stop, opts.threads)
-        .join()
-        .map_err(|_| anyhow::anyhow!("the solver thread panicked"))?;
-    consumers.join()?;
-    Ok(end)
+    Ok(run.spawn(opts, wiring)?.1)
 }
 
 /// A scenario ready to run: its text and label, the parsed scenario, and its setup with
 /// the options' seed, checkpoint and end time applied.
-struct LoadedRun {
+struct LoadedRun<V: Vector> {
     text: String,
     file: String,
     scenario: Scenario,
-    setup: crate::scenario::Setup,
+    setup: crate::scenario::Setup<V>,
     /// The scenario's start: frames fall on its grid also for a resumed run.
     time_origin: f64,
+}
+
+impl<V: Vector> LoadedRun<V> {
+    /// Makes the output folder and writes the scenario as it runs beside its outputs (to
+    /// reproduce the run, and for `figures --from-run`); for a run resumed into the folder
+    /// its first part wrote, cuts that part's series at the resume and returns what they
+    /// keep.
+    fn prepare_output(&self, opts: &RunOptions) -> anyhow::Result<Option<crate::output::History>> {
+        prepare_output_dir(&opts.out)?;
+        let scenario_copy = opts.out.join(crate::replay::SCENARIO_FILE);
+        std::fs::write(&scenario_copy, &self.text)
+            .with_context(|| format!("cannot write {}", scenario_copy.display()))?;
+        if opts.resume.is_none() {
+            return Ok(None);
+        }
+        let start = self.setup.state.time;
+        let again =
+            crate::simulation::frame_at_start(self.time_origin, self.setup.output_interval, start);
+        Ok(Some(crate::output::History::keep(&opts.out, start, again)?))
+    }
+
+    /// Runs the solver thread with checkpoints into `out/checkpoints/`, feeding `wiring`'s
+    /// consumers, and waits for it and them.
+    fn spawn(
+        self,
+        opts: &RunOptions,
+        wiring: Wiring<V>,
+    ) -> anyhow::Result<(Simulation<V>, Arc<RunEnd<V>>)> {
+        let stop = opts
+            .stop
+            .clone()
+            .unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
+        let end_time = self.setup.end_time;
+        let mut sim = Simulation::new(self.setup);
+        sim.time_origin = self.time_origin;
+        sim.checkpoints = Some(CheckpointPlan {
+            dir: opts.out.join("checkpoints"),
+            every: opts.checkpoint_every,
+            scenario_file: self.file,
+            scenario_toml: self.text,
+            end_time,
+        });
+        let (stream, consumers) = wiring.finish();
+        let ran = sim
+            .spawn(stream, stop, opts.threads)
+            .join()
+            .map_err(|_| anyhow::anyhow!("the solver thread panicked"))?;
+        consumers.join()?;
+        Ok(ran)
+    }
 }
 
 /// The scenario text `run` runs for `spec` (a file or a built-in name), reseeded, put under
@@ -499,7 +425,9 @@ pub fn scenario_text(
     Ok((text, file))
 }
 
-fn load(opts: &RunOptions) -> anyhow::Result<LoadedRun> {
+/// The scenario and its setup in `V`'s dimensions (a 2-D load of a 3-D scenario is an error
+/// that says which commands run it), with the options' checkpoint and end time applied.
+fn load<V: Vector>(opts: &RunOptions) -> anyhow::Result<LoadedRun<V>> {
     if opts.seed.is_some() && opts.resume.is_some() {
         bail!("--seed and --resume: a resumed run keeps the seeds it started with");
     }
@@ -511,7 +439,7 @@ fn load(opts: &RunOptions) -> anyhow::Result<LoadedRun> {
     }
     let (text, file, resumed) = match &opts.resume {
         Some(path) => {
-            let ck = Checkpoint::load(path)?;
+            let ck = Checkpoint::<V>::load_in(path)?;
             let label = format!(
                 "{} (from the checkpoint {})",
                 ck.scenario_file,
@@ -530,8 +458,10 @@ fn load(opts: &RunOptions) -> anyhow::Result<LoadedRun> {
         }
     };
     let scenario = Scenario::from_toml(&text, &file)?;
-    scenario.require_2d(&file, "this command")?;
-    let mut setup = scenario.setup();
+    if V::DIM == 2 {
+        scenario.require_2d(&file, "this command")?;
+    }
+    let mut setup = scenario.setup_in::<V>();
     let time_origin = setup.state.time;
     if let Some((state, end_time)) = resumed {
         setup.state = state;

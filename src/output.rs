@@ -859,18 +859,7 @@ impl Consumer for SummaryWriter {
             peak_memory_mib: peak_memory_mib(),
             resumed_from_s: self.resumed_from_s,
         };
-        let path = self.dir.join("summary.json");
-        let mut out = create(&path)?;
-        serde_json::to_writer_pretty(&mut out, &summary)?;
-        writeln!(out)?;
-        out.flush()
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        if let Some(f) = &end.last_good {
-            write_particles_csv(&self.dir.join("last_good_state.csv"), f)?;
-        } else if let Some(f) = &self.last_frame {
-            write_particles_csv(&self.dir.join("final_state.csv"), f)?;
-        }
-        Ok(())
+        write_summary_and_state(&self.dir, &summary, end, self.last_frame.as_deref())
     }
 }
 
@@ -977,19 +966,30 @@ impl Consumer<glam::DVec3> for Summary3dWriter {
             peak_memory_mib: peak_memory_mib(),
             resumed_from_s: self.resumed_from_s,
         };
-        let path = self.dir.join("summary.json");
-        let mut out = create(&path)?;
-        serde_json::to_writer_pretty(&mut out, &summary)?;
-        writeln!(out)?;
-        out.flush()
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        if let Some(f) = &end.last_good {
-            write_particles_csv(&self.dir.join("last_good_state.csv"), f)?;
-        } else if let Some(f) = &self.last_frame {
-            write_particles_csv(&self.dir.join("final_state.csv"), f)?;
-        }
-        Ok(())
+        write_summary_and_state(&self.dir, &summary, end, self.last_frame.as_deref())
     }
+}
+
+/// Writes `summary` as `dir/summary.json`, then the particles of the last good state
+/// (`last_good_state.csv`) for a failed run, or of the last frame (`final_state.csv`).
+fn write_summary_and_state<V: Vector>(
+    dir: &Path,
+    summary: &impl Serialize,
+    end: &RunEnd<V>,
+    last_frame: Option<&Frame<V>>,
+) -> anyhow::Result<()> {
+    let path = dir.join("summary.json");
+    let mut out = create(&path)?;
+    serde_json::to_writer_pretty(&mut out, summary)?;
+    writeln!(out)?;
+    out.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    if let Some(f) = &end.last_good {
+        write_particles_csv(&dir.join("last_good_state.csv"), f)?;
+    } else if let Some(f) = last_frame {
+        write_particles_csv(&dir.join("final_state.csv"), f)?;
+    }
+    Ok(())
 }
 
 /// `particles/frame_NNNNN.csv`: every particle of every frame (for ParaView's CSV reader,

@@ -75,9 +75,8 @@ impl CheckpointPlan {
     }
 }
 
-/// The dimensions (2 or 3) of the run a checkpoint file holds, from its scenario, before its
-/// state is read (a 3-D state does not read as a 2-D one).
-pub fn dimensions_of(path: &Path) -> anyhow::Result<u32> {
+/// A checkpoint file as JSON, or an error that says it cannot be read or is damaged.
+fn read_json(path: &Path) -> anyhow::Result<serde_json::Value> {
     let bytes = std::fs::read(path)
         .with_context(|| format!("cannot read the checkpoint {}", path.display()))?;
     let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
@@ -86,6 +85,13 @@ pub fn dimensions_of(path: &Path) -> anyhow::Result<u32> {
             path.display()
         )
     })?;
+    Ok(value)
+}
+
+/// The dimensions (2 or 3) of the run a checkpoint file holds, from its scenario, before its
+/// state is read (a 3-D state does not read as a 2-D one).
+pub fn dimensions_of(path: &Path) -> anyhow::Result<u32> {
+    let value = read_json(path)?;
     let text = value
         .get("scenario_toml")
         .and_then(|t| t.as_str())
@@ -112,14 +118,7 @@ impl Checkpoint {
 impl<V: Vector> Checkpoint<V> {
     /// Reads and checks a checkpoint file of `V`'s dimensions.
     pub fn load_in(path: &Path) -> anyhow::Result<Checkpoint<V>> {
-        let bytes = std::fs::read(path)
-            .with_context(|| format!("cannot read the checkpoint {}", path.display()))?;
-        let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
-            anyhow::anyhow!(
-                "{}: the checkpoint is damaged (not valid JSON: {e})",
-                path.display()
-            )
-        })?;
+        let value = read_json(path)?;
         if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
             bail!("{}: not a sediment-mps checkpoint", path.display());
         }
