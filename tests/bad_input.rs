@@ -1,5 +1,8 @@
 //! Bad input: each a clear error naming the file, the field and the problem; never a panic.
 
+mod common;
+
+use common::{assert_mentions, cli, error_of, scratch};
 use sediment_mps::scenario::Scenario;
 use std::process::Command;
 
@@ -19,18 +22,6 @@ name = "P"
 x = 0.1
 y = 0.02
 "#;
-
-fn error_of(text: &str) -> String {
-    Scenario::from_toml(text, "case.toml")
-        .expect_err("must be rejected")
-        .to_string()
-}
-
-fn assert_mentions(msg: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(msg.contains(p), "error {msg:?} does not mention {p:?}");
-    }
-}
 
 #[test]
 fn the_good_scenario_is_accepted() {
@@ -97,16 +88,6 @@ fn a_mixture_without_a_solid_fraction_is_rejected() {
         &msg,
         &["blocks[0].solid_fraction", "needs a solid_fraction"],
     );
-}
-
-fn cli() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("sediment-mps-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 #[test]

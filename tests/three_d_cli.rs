@@ -2,18 +2,11 @@
 //! series and a Rerun recording that their own readers accept, the commands that handle 2-D
 //! only say so, and bad 3-D fields are errors that name them.
 
+mod common;
+
+use common::{assert_mentions, cli, error_of, scratch};
 use sediment_mps::scenario::Scenario;
 use std::process::Command;
-
-fn cli() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("sediment-mps-3d-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A small 3-D tank: 10 × 10 × 6 cm, water 6 cm deep, d0 = 1 cm.
 const SMALL_3D: &str = r#"
@@ -37,18 +30,6 @@ z = 0.03
 [output]
 interval = 0.01
 "#;
-
-fn error_of(text: &str) -> String {
-    Scenario::from_toml(text, "case.toml")
-        .expect_err("must be rejected")
-        .to_string()
-}
-
-fn assert_mentions(msg: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(msg.contains(p), "{msg:?} does not mention {p:?}");
-    }
-}
 
 #[test]
 fn run_writes_a_3d_run_with_z_columns() {

@@ -23,3 +23,28 @@ pub fn rerun_verify(path: &Path) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The error a scenario text must give, as its message (named `case.toml`).
+pub fn error_of(text: &str) -> String {
+    sediment_mps::scenario::Scenario::from_toml(text, "case.toml")
+        .expect_err("must be rejected")
+        .to_string()
+}
+
+pub fn assert_mentions(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "error {msg:?} does not mention {p:?}");
+    }
+}
+
+/// The `sediment-mps` binary.
+pub fn cli() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+}
+
+/// A fresh scratch folder of this test process.
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sediment-mps-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
