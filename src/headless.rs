@@ -274,8 +274,10 @@ pub fn is_3d(opts: &RunOptions) -> anyhow::Result<bool> {
 /// `last_good_state.csv`) and, with `--particles`, `particles/` (CSV with a z column), with
 /// `--vtk` a VTK series, with `--rrd` a Rerun recording (Points3D), and checkpoints as a
 /// 2-D run writes them (`--checkpoint-every`, and a last one when stopped), from which
-/// `--resume` continues bit for bit. The 2-D analyses (eddies, surge, deposit) are not made
-/// in 3-D yet.
+/// `--resume` continues bit for bit. The engineering numbers are read over the bed's area
+/// ([`crate::output::BedAreaLog`]: `bed.csv`, `suspended.csv`, `surge_reach.csv`,
+/// `run_up.csv`, `bed_map.csv`, `bed_map.png`); the eddies are tracked in the mid-plane by
+/// `figures`.
 pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
     run_3d_with(opts, Vec::new)
 }
@@ -307,6 +309,14 @@ pub fn run_3d_with(
         crate::output::Summary3dWriter::new(out, &run.scenario.name, &run.file, threads);
     summary.resumed_from_s = history.as_ref().map(|h| h.resumed_at);
     wiring.attach("summary.json", Box::new(summary));
+    wiring.attach(
+        "bed-area series",
+        Box::new(crate::output::BedAreaLog::create(
+            out,
+            resumed,
+            &run.scenario.name,
+        )?),
+    );
     if let Some(path) = &opts.rrd {
         let rrd = RrdOptions {
             arrows: opts.rrd_arrows,

@@ -3,7 +3,7 @@
 //! written stays readable if it stops early.
 
 use crate::analysis::{
-    BottomSurge, EddySettings, EddyTracker, Engineering, nearest_in_time, paper_pairs,
+    BedArea, BottomSurge, EddySettings, EddyTracker, Engineering, nearest_in_time, paper_pairs,
 };
 use crate::schema::{Field, FieldValues, TextFormat};
 use crate::solver::StepStats;
@@ -48,7 +48,7 @@ enum Keep {
 
 /// The series files of an output folder: name, the column that holds the time, which
 /// rows a resumed run keeps.
-const SERIES: [(&str, usize, Keep); 7] = [
+const SERIES: [(&str, usize, Keep); 9] = [
     ("steps.csv", 1, Keep::StepsUpTo),
     ("pressure_probes.csv", 0, Keep::StepsUpTo),
     ("probes.csv", 0, Keep::FramesBefore),
@@ -56,6 +56,8 @@ const SERIES: [(&str, usize, Keep); 7] = [
     ("surge.csv", 0, Keep::FramesBefore),
     ("bed.csv", 0, Keep::FramesBefore),
     ("suspended.csv", 0, Keep::FramesBefore),
+    ("surge_reach.csv", 0, Keep::FramesBefore),
+    ("run_up.csv", 0, Keep::FramesBefore),
 ];
 
 /// What the first part of a run resumed into its own output folder wrote, cut at the
@@ -573,6 +575,151 @@ impl Consumer for DepositLog {
     }
 }
 
+/// The bed-area series of a 3-D run, one line per frame: `bed.csv` (the deposit's
+/// footprint in x and z, centroid, spread, covered area and thickest cell),
+/// `suspended.csv` (as in 2-D), `surge_reach.csv` (the bottom surge's reach in each of
+/// the eight directions) and `run_up.csv` (the highest water at each side wall); at the
+/// end, the last frame's thickness map as `bed_map.csv` (x, z, thickness: one row per
+/// d0 cell) and `bed_map.png` ([`crate::analysis::bed_area_state`]).
+pub struct BedAreaLog {
+    dir: PathBuf,
+    bed: BufWriter<File>,
+    suspended: BufWriter<File>,
+    reach: BufWriter<File>,
+    run_up: BufWriter<File>,
+    area: BedArea,
+    scenario: String,
+    last: Option<crate::analysis::BedAreaState>,
+}
+
+impl BedAreaLog {
+    /// `resumed`: append to the files the run's first part wrote ([`History::keep`]).
+    pub fn create(dir: &Path, resumed: bool, scenario: &str) -> anyhow::Result<Self> {
+        let series = |name: &str, header: &str| -> anyhow::Result<BufWriter<File>> {
+            let path = dir.join(name);
+            let (mut out, has_header) = open_series(&path, resumed)?;
+            if !has_header {
+                writeln!(out, "{header}")
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+            }
+            Ok(out)
+        };
+        let directions: Vec<String> = (0..crate::analysis::REACH_DIRECTIONS)
+            .map(|k| {
+                format!(
+                    "reach_{:03}deg_m",
+                    360 * k / crate::analysis::REACH_DIRECTIONS
+                )
+            })
+            .collect();
+        let walls: Vec<String> = crate::analysis::WALLS
+            .iter()
+            .map(|w| format!("wall_{w}_m"))
+            .collect();
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            bed: series(
+                "bed.csv",
+                "time_s,footprint_x_min_m,footprint_x_max_m,footprint_z_min_m,footprint_z_max_m,\
+                 centroid_x_m,centroid_z_m,spread_x_m,spread_z_m,covered_area_m2,max_thickness_m",
+            )?,
+            suspended: series(
+                "suspended.csv",
+                "time_s,solids,suspended_fraction,water_concentration",
+            )?,
+            reach: series(
+                "surge_reach.csv",
+                &format!("time_s,{}", directions.join(",")),
+            )?,
+            run_up: series("run_up.csv", &format!("time_s,{}", walls.join(",")))?,
+            area: BedArea::default(),
+            scenario: scenario.to_string(),
+            last: None,
+        })
+    }
+
+    fn write_line(out: &mut BufWriter<File>, path: &Path, line: &str) -> anyhow::Result<()> {
+        let ctx = || format!("cannot write {}", path.display());
+        writeln!(out, "{line}").with_context(ctx)?;
+        out.flush().with_context(ctx)
+    }
+}
+
+impl Consumer<glam::DVec3> for BedAreaLog {
+    fn on_start(&mut self, header: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
+        self.area = BedArea::for_run(header);
+        Ok(())
+    }
+    fn on_frame(&mut self, f: &Frame<glam::DVec3>) -> anyhow::Result<()> {
+        let s = self.area.observe(f);
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
+        let pair =
+            |v: Option<[f64; 2]>| format!("{},{}", opt(v.map(|r| r[0])), opt(v.map(|r| r[1])));
+        let bed = format!(
+            "{:.6},{},{},{},{},{:.6},{:.6}",
+            f.time,
+            pair(s.footprint_x),
+            pair(s.footprint_z),
+            pair(s.centroid),
+            pair(s.spread),
+            s.map.covered_area(),
+            s.map.max()
+        );
+        Self::write_line(&mut self.bed, &self.dir.join("bed.csv"), &bed)?;
+        let suspended = format!(
+            "{:.6},{},{:.6},{:.6}",
+            f.time, s.solids, s.suspended_fraction, s.water_concentration
+        );
+        Self::write_line(
+            &mut self.suspended,
+            &self.dir.join("suspended.csv"),
+            &suspended,
+        )?;
+        let mut reach = format!("{:.6}", f.time);
+        for k in 0..crate::analysis::REACH_DIRECTIONS {
+            let _ = write!(reach, ",{}", opt(s.reach.map(|r| r[k])));
+        }
+        Self::write_line(&mut self.reach, &self.dir.join("surge_reach.csv"), &reach)?;
+        let mut run_up = format!("{:.6}", f.time);
+        for r in s.run_up {
+            let _ = write!(run_up, ",{}", opt(r));
+        }
+        Self::write_line(&mut self.run_up, &self.dir.join("run_up.csv"), &run_up)?;
+        self.last = Some(s);
+        Ok(())
+    }
+    fn on_end(&mut self, _end: &RunEnd<glam::DVec3>) -> anyhow::Result<()> {
+        let Some(s) = &self.last else {
+            return Ok(());
+        };
+        let path = self.dir.join("bed_map.csv");
+        let mut out = create(&path)?;
+        let ctx = || format!("cannot write {}", path.display());
+        writeln!(
+            out,
+            "# the deposit at t = {:.6} s: solid volume per bed area on a d0 grid",
+            s.time
+        )
+        .with_context(ctx)?;
+        writeln!(out, "x_m,z_m,thickness_m").with_context(ctx)?;
+        for iz in 0..s.map.nz {
+            for ix in 0..s.map.nx {
+                let (x, z) = s.map.centre(ix, iz);
+                writeln!(out, "{x:.6},{z:.6},{:.6}", s.map.at(ix, iz)).with_context(ctx)?;
+            }
+        }
+        out.flush().with_context(ctx)?;
+        crate::plot::bed_map_figure(
+            &self.dir.join("bed_map.png"),
+            &s.map,
+            &format!(
+                "{}: the deposit at t = {:.2} s, seen from above",
+                self.scenario, s.time
+            ),
+        )
+    }
+}
+
 /// Writes one frame's particles as CSV: an id, then the columns of every field of the
 /// particle schema ([`Field::ALL`]), in its order and text format.
 pub fn write_particles_csv<V: Vector>(path: &Path, f: &Frame<V>) -> anyhow::Result<()> {
@@ -883,6 +1030,9 @@ pub struct Summary3d<'a> {
     pub ppe_iterations_max: usize,
     pub timings: &'a crate::pipeline::TimingReport,
     pub probes: &'a [crate::analysis::ProbeRecord],
+    /// The deposit over the bed's area, the suspension, the surge's reach by direction
+    /// and the run-up at each side wall.
+    pub engineering: &'a crate::analysis::BedAreaRecord,
     pub peak_memory_mib: Option<f64>,
     /// For a run resumed into its own output folder: the time (s) it resumed at; the
     /// summary covers the resumed part (the series files cover the whole run).
@@ -904,6 +1054,7 @@ pub struct Summary3dWriter {
     iter_max: usize,
     steps: u64,
     probes: crate::analysis::ProbeRecords,
+    area: BedArea,
     /// Where a resumed run started ([`Summary3d::resumed_from_s`]).
     pub resumed_from_s: Option<f64>,
 }
@@ -921,6 +1072,7 @@ impl Summary3dWriter {
             iter_max: 0,
             steps: 0,
             probes: Default::default(),
+            area: BedArea::default(),
             resumed_from_s: None,
         }
     }
@@ -928,6 +1080,7 @@ impl Summary3dWriter {
 
 impl Consumer<glam::DVec3> for Summary3dWriter {
     fn on_start(&mut self, header: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
+        self.area = BedArea::for_run(header);
         self.counts = Counts {
             liquid: header.liquid,
             solid: header.solid,
@@ -943,6 +1096,7 @@ impl Consumer<glam::DVec3> for Summary3dWriter {
     }
     fn on_frame(&mut self, f: &Frame<glam::DVec3>) -> anyhow::Result<()> {
         self.probes.observe(f.time, &f.probes);
+        self.area.observe(f);
         self.last_frame = Some(Arc::new(f.clone()));
         Ok(())
     }
@@ -963,6 +1117,7 @@ impl Consumer<glam::DVec3> for Summary3dWriter {
             ppe_iterations_max: self.iter_max,
             timings: &end.timings,
             probes: self.probes.records(),
+            engineering: self.area.record(),
             peak_memory_mib: peak_memory_mib(),
             resumed_from_s: self.resumed_from_s,
         };

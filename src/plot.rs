@@ -316,3 +316,97 @@ pub fn body_motion_figure(
     }
     save_rgb(path, width, height, buf)
 }
+
+/// `bed_map.png`: the deposit's thickness over the bed of a 3-D run, seen from above (x
+/// across, z along the breadth), one d0 cell a square; bare bed white, deposit on the
+/// viridis scale of the colour bar (mm of solid volume per bed area).
+pub fn bed_map_figure(
+    path: &Path,
+    map: &sediment_mps_core::analysis::BedMap,
+    title: &str,
+) -> anyhow::Result<()> {
+    register_font();
+    let (width_m, breadth_m) = (map.nx as f64 * map.d0, map.nz as f64 * map.d0);
+    // The map at its aspect ratio, 1200 px across at most, with room for the colour bar.
+    let plot_w = 1200u32;
+    let plot_h = ((plot_w as f64 * breadth_m / width_m).round() as u32).clamp(120, 900);
+    let (width, height) = (plot_w + 260, plot_h + 100);
+    let top_mm = (map.max() * 1e3).max(1e-3);
+    let mut buf = vec![255u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (left, right) = root.split_horizontally(plot_w + 96);
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..width_m, 0.0..breadth_m)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("z (m)")
+            .axis_desc_style(("sans-serif", 16))
+            .label_style(("sans-serif", 14))
+            .draw()?;
+        chart.draw_series((0..map.nz).flat_map(|iz| {
+            (0..map.nx).filter_map(move |ix| {
+                let h = map.at(ix, iz);
+                (h > 0.0).then(|| {
+                    let (x, z) = (ix as f64 * map.d0, iz as f64 * map.d0);
+                    let c = viridis(h * 1e3 / top_mm);
+                    Rectangle::new([(x, z), (x + map.d0, z + map.d0)], c.filled())
+                })
+            })
+        }))?;
+        let mut bar = ChartBuilder::on(&right)
+            .margin_top(40)
+            .margin_bottom(56)
+            .margin_left(16)
+            .margin_right(30)
+            .right_y_label_area_size(70)
+            .build_cartesian_2d(0.0..1.0, 0.0..top_mm)?;
+        bar.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc("thickness (mm)")
+            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        let steps = 64;
+        bar.draw_series((0..steps).map(|k| {
+            let (a, b) = (
+                top_mm * k as f64 / steps as f64,
+                top_mm * (k + 1) as f64 / steps as f64,
+            );
+            let c = viridis(0.5 * (a + b) / top_mm);
+            Rectangle::new([(0.0, a), (1.0, b)], c.filled())
+        }))?;
+        root.present()?;
+    }
+    save_rgb(path, width, height, buf)
+}
+
+/// The viridis colour scale at `t` in [0, 1], linear between nine of its colours
+/// (matplotlib's values at t = k/8).
+fn viridis(t: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 144, 141),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
+    ];
+    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let k = (x.floor() as usize).min(STOPS.len() - 2);
+    let w = x - k as f64;
+    let mix = |a: u8, b: u8| (a as f64 + w * (b as f64 - a as f64)).round() as u8;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}

@@ -304,3 +304,125 @@ fn figures_of_a_3d_run_draw_its_mid_plane() {
     assert!(csv.starts_with("time_s,c_P"), "{csv}");
     assert!(out.join("summary.json").exists() && out.join("steps.csv").exists());
 }
+
+/// A 3-D tank with a layer of solids 4 × 2 cells on its bed (2 d0 thick) and a mixture
+/// block in mid-water above it, clear of it by one layer of water.
+const DUMP_3D: &str = r#"
+name = "small 3-D dump"
+dimensions = 3
+[physics]
+d0 = 0.01
+[tank]
+width = 0.1
+height = 0.1
+breadth = 0.06
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.03]
+y = [0.0, 0.06]
+[[blocks]]
+phase = "liquid"
+x = [0.07, 0.1]
+y = [0.0, 0.06]
+[[blocks]]
+phase = "solid"
+x = [0.03, 0.07]
+y = [0.0, 0.02]
+z = [0.02, 0.04]
+[[blocks]]
+phase = "liquid"
+x = [0.03, 0.07]
+y = [0.0, 0.02]
+z = [0.0, 0.02]
+[[blocks]]
+phase = "liquid"
+x = [0.03, 0.07]
+y = [0.0, 0.02]
+z = [0.04, 0.06]
+[[blocks]]
+phase = "liquid"
+x = [0.03, 0.07]
+y = [0.02, 0.03]
+[[blocks]]
+phase = "mixture"
+solid_fraction = 0.5
+seed = 1
+x = [0.03, 0.07]
+y = [0.03, 0.06]
+[output]
+interval = 0.01
+"#;
+
+#[test]
+fn a_3d_run_reads_its_deposit_surge_and_run_up_over_the_bed() {
+    let dir = scratch("bed-area");
+    let file = dir.join("dump-3d.toml");
+    std::fs::write(&file, DUMP_3D).unwrap();
+    let out = dir.join("out");
+    let o = cli()
+        .args(["run", "--until", "0.02", "--quiet", "--out"])
+        .arg(&out)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
+    // One line per frame (0, 0.01, 0.02 s) under each series' header.
+    for (name, header) in [
+        (
+            "bed.csv",
+            "time_s,footprint_x_min_m,footprint_x_max_m,footprint_z_min_m",
+        ),
+        (
+            "suspended.csv",
+            "time_s,solids,suspended_fraction,water_concentration",
+        ),
+        (
+            "surge_reach.csv",
+            "time_s,reach_000deg_m,reach_045deg_m,reach_090deg_m",
+        ),
+        (
+            "run_up.csv",
+            "time_s,wall_x0_m,wall_xL_m,wall_z0_m,wall_zB_m",
+        ),
+    ] {
+        let text = read(name);
+        assert!(text.starts_with(header), "{name}: {text}");
+        assert_eq!(text.lines().count(), 4, "{name}: {text}");
+    }
+    let summary: serde_json::Value = serde_json::from_str(&read("summary.json")).unwrap();
+    let e = &summary["engineering"];
+    let solids = summary["particles"]["solid"].as_f64().unwrap();
+    let suspended = e["suspended_fraction"].as_f64().unwrap();
+    // In 0.02 s nothing moves a d0: the bed layer's 16 particles are the deposit and the
+    // mixture's solids, a layer of water above it, are in suspension.
+    assert!(((1.0 - suspended) * solids - 16.0).abs() < 1e-9, "{e}");
+    assert!(
+        (e["covered_area_m2"].as_f64().unwrap() - 8e-4).abs() < 1e-12,
+        "{e}"
+    );
+    assert!(
+        (e["max_thickness_m"].as_f64().unwrap() - 0.02).abs() < 1e-12,
+        "{e}"
+    );
+    let [cx, cz] = [0, 1].map(|k| e["centroid_m"][k].as_f64().unwrap());
+    assert!((cx - 0.05).abs() < 1e-3 && (cz - 0.03).abs() < 1e-3, "{e}");
+    assert_eq!(e["reach"].as_array().unwrap().len(), 8, "{e}");
+    // Water 6 layers deep: its top particles near 5.5 d0 at every wall.
+    for wall in ["x0_m", "xL_m", "z0_m", "zB_m"] {
+        let r = e["run_up"][wall].as_f64().unwrap();
+        assert!((r - 0.055).abs() < 0.002, "{wall}: {e}");
+    }
+    // The map: one row per d0 cell; its volume is the deposit's, 16 d0³.
+    let map = read("bed_map.csv");
+    let rows: Vec<Vec<f64>> = map
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 10 * 6);
+    let volume: f64 = rows.iter().map(|r| r[2] * 1e-4).sum();
+    assert!((volume - 16e-6).abs() < 1e-12, "{volume}");
+    let png = image::open(out.join("bed_map.png")).unwrap();
+    assert!(png.width() > 1000 && png.height() > 300);
+}

@@ -1,7 +1,7 @@
 //! The deposit on the bed and the suspension of one frame.
 
+use crate::space::Vector;
 use crate::stream::Frame;
-use glam::DVec2;
 use std::collections::BTreeMap;
 
 /// Solid particles closer than this (in d0) are in contact: the deposit is connected
@@ -14,8 +14,8 @@ pub const DEPOSIT_CONTACT_D0: f64 = 1.5;
 /// the bed at `bed_y`. Speeds do not enter: at the model's present noise (the fluid at
 /// rest moves at about 0.1 m/s, docs/density-driven-flow.md) no speed threshold tells a
 /// resting particle from a moving one, so a surge running along the bed counts as deposit.
-/// Returns one flag per particle.
-pub fn deposit(frame: &Frame, d0: f64, bed_y: f64) -> Vec<bool> {
+/// Returns one flag per particle. In 3-D the same, with contact cells in z too.
+pub fn deposit<V: Vector>(frame: &Frame<V>, d0: f64, bed_y: f64) -> Vec<bool> {
     use crate::solver::Kind;
     let n = frame.pos.len();
     let solid: Vec<usize> = (0..n).filter(|&i| frame.kind[i] == Kind::Solid).collect();
@@ -25,28 +25,40 @@ pub fn deposit(frame: &Frame, d0: f64, bed_y: f64) -> Vec<bool> {
     }
     // A grid of contact-sized cells over the solids, for the flood fill.
     let cell = DEPOSIT_CONTACT_D0 * d0;
-    let key = |p: DVec2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-    let mut cells: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+    let key = |p: V| -> [i64; 3] {
+        std::array::from_fn(|k| {
+            if k < V::DIM {
+                (p.axis(k) / cell).floor() as i64
+            } else {
+                0
+            }
+        })
+    };
+    let mut cells: BTreeMap<[i64; 3], Vec<usize>> = BTreeMap::new();
     for &i in &solid {
         cells.entry(key(frame.pos[i])).or_default().push(i);
     }
     let mut stack: Vec<usize> = solid
         .iter()
         .copied()
-        .filter(|&i| frame.pos[i].y < bed_y + d0)
+        .filter(|&i| frame.pos[i].y() < bed_y + d0)
         .collect();
     for &i in &stack {
         flag[i] = true;
     }
     let c2 = cell * cell;
     while let Some(i) = stack.pop() {
-        let (cx, cy) = key(frame.pos[i]);
+        let c = key(frame.pos[i]);
+        let dz = if V::DIM == 3 { -1..=1 } else { 0..=0 };
         for dx in -1..=1 {
             for dy in -1..=1 {
-                for &j in cells.get(&(cx + dx, cy + dy)).into_iter().flatten() {
-                    if !flag[j] && (frame.pos[j] - frame.pos[i]).length_squared() <= c2 {
-                        flag[j] = true;
-                        stack.push(j);
+                for dz in dz.clone() {
+                    let near = [c[0] + dx, c[1] + dy, c[2] + dz];
+                    for &j in cells.get(&near).into_iter().flatten() {
+                        if !flag[j] && (frame.pos[j] - frame.pos[i]).length_squared() <= c2 {
+                            flag[j] = true;
+                            stack.push(j);
+                        }
                     }
                 }
             }

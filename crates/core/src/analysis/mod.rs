@@ -19,6 +19,7 @@
 //! Everything here is deterministic: outputs are ordered by position or by id, never by
 //! hash order, so two runs over the same frames give byte-identical files.
 
+mod bed_area;
 mod damped;
 mod deposit;
 mod eddies;
@@ -44,6 +45,10 @@ pub fn nearest_in_time<I>(
         .into_iter()
         .min_by(|a, b| (time(a) - t).abs().total_cmp(&(time(b) - t).abs()))
 }
+pub use bed_area::{
+    BedArea, BedAreaRecord, BedAreaState, BedMap, DirectionalReach, REACH_DIRECTIONS,
+    RUN_UP_BAND_D0, SURGE_LAYER_D0, WALLS, WallRunUp, bed_area_state,
+};
 pub use damped::{DampedFit, fit_damped_oscillation};
 pub use deposit::{DEPOSIT_CONTACT_D0, DepositState, deposit, deposit_state};
 pub use eddies::{Eddy, EddyParams, EddySettings, Rotation, detect_eddies};
