@@ -1,5 +1,6 @@
-// The renderer's three pipelines: instanced discs (particles), coloured triangles (lines,
-// arrows, rectangles) and text quads sampled from a glyph atlas. Every position is in
+// The renderer's pipelines: instanced discs (particles), the same discs shaded as spheres
+// (the 3-D view's particles), coloured triangles (lines, arrows, rectangles) and text
+// quads sampled from a glyph atlas. Every position is in
 // pixels, origin at the top left, y down; `viewport` turns them into clip space.
 
 struct Globals {
@@ -48,6 +49,30 @@ fn fs_disc(in: DiscOut) -> @location(0) vec4<f32> {
         discard;
     }
     return vec4<f32>(in.color.rgb, in.color.a * coverage);
+}
+
+// ---- spheres: a disc sprite shaded as the sphere it stands for ----
+// The normal at a pixel is that of a unit sphere under the disc; one light from the upper
+// left and in front, plus ambient light, and a small highlight, so that overlapping
+// particles of one colour still read as separate bodies and the surface's relief shows.
+const LIGHT: vec3<f32> = vec3<f32>(-0.45, 0.6, 0.66);
+
+@fragment
+fn fs_sphere(in: DiscOut) -> @location(0) vec4<f32> {
+    let d = length(in.local);
+    let coverage = clamp(in.radius + 0.5 - d, 0.0, 1.0);
+    if (coverage <= 0.0) {
+        discard;
+    }
+    // Screen y is down; the normal's y is up.
+    let q = vec2<f32>(in.local.x, -in.local.y) / max(in.radius, 0.5);
+    let n = vec3<f32>(q, sqrt(max(1.0 - dot(q, q), 0.0)));
+    let l = normalize(LIGHT);
+    let diffuse = max(dot(n, l), 0.0);
+    let h = normalize(l + vec3<f32>(0.0, 0.0, 1.0));
+    let highlight = pow(max(dot(n, h), 0.0), 24.0) * 0.25;
+    let rgb = in.color.rgb * (0.35 + 0.65 * diffuse) + vec3<f32>(highlight);
+    return vec4<f32>(min(rgb, vec3<f32>(1.0)), in.color.a * coverage);
 }
 
 // ---- coloured triangles ----

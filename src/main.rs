@@ -839,9 +839,13 @@ fn figures(args: FiguresArgs) -> anyhow::Result<()> {
         // A 3-D run's figures are its mid-plane's, drawn as a 2-D run's are.
         let spec = sediment_mps::figures::FigureSpec::paper(out.clone(), frames);
         let collector = sediment_mps::figures::FigureCollector::new(spec)?;
+        let views = sediment_mps::figures::View3dFigures::new(&out, frames)?;
         let end = headless::run_3d_with(&opts, || {
             let plane = sediment_mps::stream::MidPlane::new(Box::new(collector));
-            vec![("figures of the mid-plane", Box::new(plane) as _)]
+            vec![
+                ("figures of the mid-plane", Box::new(plane) as _),
+                ("3-D views", Box::new(views) as _),
+            ]
         })?;
         eprintln!(
             "{} steps to t = {:.4} s in {:.2} s wall time; figures of the mid-plane and data in {}",

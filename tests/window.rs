@@ -23,6 +23,9 @@ impl Drop for Xvfb {
     }
 }
 
+/// One window test at a time: two would race for one free display number.
+static ONE_WINDOW: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The display to test on: the one `.ci/run` started (SEDIMENT_MPS_TEST_DISPLAY), or a
 /// fresh Xvfb on a free display number, once its socket is there.
 fn start_xvfb() -> (Option<Xvfb>, String) {
@@ -76,6 +79,7 @@ fn start_xvfb() -> (Option<Xvfb>, String) {
 
 #[test]
 fn view_opens_a_window_that_shows_the_particles() {
+    let _one = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let (_xvfb, display) = start_xvfb();
     let dir = std::env::temp_dir().join(format!("sediment-window-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -168,4 +172,51 @@ fn view_without_a_display_says_what_it_needs() {
         err.contains("needs a display") && err.contains("Xvfb"),
         "{err}"
     );
+}
+
+#[test]
+fn view_of_a_3d_scenario_opens_its_3d_view() {
+    let _one = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+    let (_xvfb, display) = start_xvfb();
+    let dir = std::env::temp_dir().join(format!("sediment-window-3d-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let shot: PathBuf = dir.join("window-3d.png");
+    let _ = std::fs::remove_file(&shot);
+    let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+        .args([
+            "view",
+            "dam-break-3d",
+            "--threads",
+            "1",
+            "--exit-after-frames",
+            "20",
+            "--screenshot",
+        ])
+        .arg(&shot)
+        .arg("--out")
+        .arg(&dir)
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("start sediment-mps view");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "view failed\nstdout: {stdout}\nstderr: {stderr}"
+    );
+    assert!(stdout.contains("(3-D)"), "{stdout}");
+    let img = image::open(&shot)
+        .unwrap_or_else(|e| panic!("no screenshot at {}: {e}\n{stderr}", shot.display()))
+        .to_rgba8();
+    // The water's surface is drawn as light-blue shaded spheres over the light background:
+    // blue well above red. A blank or black window has none.
+    let watery = img
+        .pixels()
+        .filter(|p| {
+            let [r, g, b, _] = p.0;
+            b > 180 && (b as i32 - r as i32) > 40 && g > r
+        })
+        .count();
+    assert!(watery > 1000, "only {watery} water-coloured pixels");
 }

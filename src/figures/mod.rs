@@ -7,6 +7,8 @@
 pub mod body_motion;
 pub mod collector;
 pub mod panel;
+pub mod view3d;
 
 pub use collector::{FigureCollector, FigureSpec};
 pub use panel::{ColorMode, DrawOptions, PanelView, draw_panel, frame_scene, snapshot_figure};
+pub use view3d::{OrbitCamera, View3dFigures, View3dOptions, draw_view3d, view3d_figure};

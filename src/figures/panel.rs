@@ -408,7 +408,14 @@ fn ring(scene: &mut Scene, c: [f32; 2], r: f32, width: f32, color: Rgba) {
     scene.polyline(&pts, width, color);
 }
 
-fn color_bar(scene: &mut Scene, at: [f32; 2], width: f32, lo: f64, hi: f64, label: &str) {
+pub(crate) fn color_bar(
+    scene: &mut Scene,
+    at: [f32; 2],
+    width: f32,
+    lo: f64,
+    hi: f64,
+    label: &str,
+) {
     let steps = 50;
     for k in 0..steps {
         let x0 = at[0] + width * k as f32 / steps as f32;

@@ -8,6 +8,7 @@
 
 pub mod paint;
 pub mod session;
+pub mod view3d;
 
 use crate::figures::{ColorMode, DrawOptions, PanelView, draw_panel};
 use crate::render::scene::Scene;
@@ -67,16 +68,25 @@ impl Default for ViewOptions {
 }
 
 /// A scenario file or built-in name, reseeded and refined when the window was asked to
-/// (`--seed`, `--refine`).
+/// (`--seed`, `--refine`). The 2-D window's restarts load 2-D scenarios only.
 fn load_scenario(spec: &str, seed: Option<u64>, refine: Option<u32>) -> anyhow::Result<Scenario> {
     let (s, file) = Scenario::load(spec)?;
-    s.require_2d(&file, "the window")?;
+    s.require_2d(&file, "the window's 2-D view")?;
+    load_as_asked(s, &file, seed, refine)
+}
+
+fn load_as_asked(
+    s: Scenario,
+    file: &str,
+    seed: Option<u64>,
+    refine: Option<u32>,
+) -> anyhow::Result<Scenario> {
     let s = match seed {
-        Some(seed) => s.with_seed(seed, &file)?,
+        Some(seed) => s.with_seed(seed, file)?,
         None => s,
     };
     Ok(match refine {
-        Some(k) => s.refined(k, &file)?,
+        Some(k) => s.refined(k, file)?,
         None => s,
     })
 }
@@ -93,7 +103,9 @@ pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
         unsafe { std::env::set_var("LP_NUM_THREADS", "0") };
     }
     // Load before opening a window, so that a bad file is a plain error on the terminal.
-    let scenario = load_scenario(&opts.scenario, opts.seed, opts.refine)?;
+    let (scenario, file) = Scenario::load(&opts.scenario)?;
+    let scenario = load_as_asked(scenario, &file, opts.seed, opts.refine)?;
+    let three_d = scenario.dimensions == 3;
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(format!("sediment-mps — {}", scenario.name))
@@ -109,13 +121,17 @@ pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
         "sediment-mps",
         native,
         Box::new(move |cc| {
-            ViewerApp::new(cc, opts, scenario)
-                .map(|app| Box::new(app) as Box<dyn eframe::App>)
-                .map_err(|e| {
-                    let msg = format!("{e:#}");
-                    *fail.lock().unwrap() = Some(e);
-                    msg.into()
-                })
+            let app = if three_d {
+                view3d::Viewer3dApp::new(cc, opts, scenario)
+                    .map(|app| Box::new(app) as Box<dyn eframe::App>)
+            } else {
+                ViewerApp::new(cc, opts, scenario).map(|app| Box::new(app) as Box<dyn eframe::App>)
+            };
+            app.map_err(|e| {
+                let msg = format!("{e:#}");
+                *fail.lock().unwrap() = Some(e);
+                msg.into()
+            })
         }),
     )
     .map_err(|e| match failure.lock().unwrap().take() {
@@ -934,7 +950,10 @@ fn stamp(elapsed: Duration) -> String {
     format!("{secs}-{}", elapsed.as_millis() % 1000)
 }
 
-fn save_color_image(image: &egui::ColorImage, path: &std::path::Path) -> anyhow::Result<()> {
+pub(crate) fn save_color_image(
+    image: &egui::ColorImage,
+    path: &std::path::Path,
+) -> anyhow::Result<()> {
     use anyhow::Context;
     let [w, h] = image.size;
     let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();

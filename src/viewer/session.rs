@@ -16,7 +16,6 @@ use glam::DVec2;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
-use std::thread::JoinHandle;
 use std::time::Instant;
 
 /// A frame of the history with the eddies found in it (ids of the tracker: names stick to
@@ -314,7 +313,7 @@ pub struct Session {
     pub control: Arc<RunControl>,
     pub feed: Arc<Feed>,
     pub particles: usize,
-    solver: Option<JoinHandle<(Simulation, Arc<RunEnd>)>>,
+    solver: Option<crate::simulation::SolverThread>,
     consumers: Option<Attached>,
 }
 

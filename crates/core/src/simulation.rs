@@ -206,6 +206,10 @@ pub fn frame_at_start(time_origin: f64, interval: f64, start: f64) -> bool {
     start >= time_origin + mark as f64 * interval - 1e-6 * interval
 }
 
+/// The solver thread of a spawned simulation: it returns the simulation (its last
+/// state) and how the run ended.
+pub type SolverThread<V = DVec2> = JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)>;
+
 impl<V: Vector> Simulation<V> {
     pub fn new(setup: Setup<V>) -> Self {
         let time_origin = setup.state.time;
@@ -428,7 +432,7 @@ impl<V: Vector> Simulation<V> {
         out: Broadcaster<V>,
         stop: Arc<AtomicBool>,
         threads: Option<usize>,
-    ) -> JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)> {
+    ) -> SolverThread<V> {
         self.spawn_with(out, threads, move |sim, out| sim.run(out, &stop))
     }
 
@@ -438,7 +442,7 @@ impl<V: Vector> Simulation<V> {
         out: Broadcaster<V>,
         control: Arc<RunControl>,
         threads: Option<usize>,
-    ) -> JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)> {
+    ) -> SolverThread<V> {
         self.spawn_with(out, threads, move |sim, out| {
             sim.run_controlled(out, &control)
         })
@@ -449,7 +453,7 @@ impl<V: Vector> Simulation<V> {
         mut out: Broadcaster<V>,
         threads: Option<usize>,
         run: impl FnOnce(&mut Simulation<V>, &mut Broadcaster<V>) -> Arc<RunEnd<V>> + Send + 'static,
-    ) -> JoinHandle<(Simulation<V>, Arc<RunEnd<V>>)> {
+    ) -> SolverThread<V> {
         std::thread::Builder::new()
             .name("solver".into())
             .spawn(move || {

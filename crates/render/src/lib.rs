@@ -83,6 +83,7 @@ struct Globals {
 /// A scene's vertex buffers on the GPU, with their vertex (or instance) counts.
 struct PreparedScene {
     under: Option<(wgpu::Buffer, u32)>,
+    spheres: Option<(wgpu::Buffer, u32)>,
     discs: Option<(wgpu::Buffer, u32)>,
     over: Option<(wgpu::Buffer, u32)>,
     text: Option<(wgpu::Buffer, u32)>,
@@ -90,6 +91,7 @@ struct PreparedScene {
 
 pub struct Renderer {
     disc_pipeline: wgpu::RenderPipeline,
+    sphere_pipeline: wgpu::RenderPipeline,
     flat_pipeline: wgpu::RenderPipeline,
     text_pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
@@ -148,16 +150,13 @@ impl Renderer {
                     cache: None,
                 })
             };
-        let disc_pipeline = make(
-            "discs",
-            "vs_disc",
-            "fs_disc",
-            &[Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Disc>() as u64,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32, 2 => Float32x4],
-            })],
-        );
+        let disc_layout = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Disc>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32, 2 => Float32x4],
+        })];
+        let disc_pipeline = make("discs", "vs_disc", "fs_disc", &disc_layout);
+        let sphere_pipeline = make("spheres", "vs_disc", "fs_sphere", &disc_layout);
         let flat_pipeline = make(
             "triangles",
             "vs_flat",
@@ -180,6 +179,7 @@ impl Renderer {
         );
         Self {
             disc_pipeline,
+            sphere_pipeline,
             flat_pipeline,
             text_pipeline,
             globals,
@@ -221,6 +221,11 @@ impl Renderer {
                 bytemuck::cast_slice(&scene.under),
                 scene.under.len(),
             ),
+            spheres: buffer(
+                "spheres",
+                bytemuck::cast_slice(&scene.spheres),
+                scene.spheres.len(),
+            ),
             discs: buffer(
                 "discs",
                 bytemuck::cast_slice(&scene.discs),
@@ -243,6 +248,11 @@ impl Renderer {
             pass.set_pipeline(&self.flat_pipeline);
             pass.set_vertex_buffer(0, buf.slice(..));
             pass.draw(0..*n, 0..1);
+        }
+        if let Some((buf, n)) = &prepared.spheres {
+            pass.set_pipeline(&self.sphere_pipeline);
+            pass.set_vertex_buffer(0, buf.slice(..));
+            pass.draw(0..6, 0..*n);
         }
         if let Some((buf, n)) = &prepared.discs {
             pass.set_pipeline(&self.disc_pipeline);

@@ -39,14 +39,17 @@ pub struct Text {
 }
 
 /// A picture of `width` × `height` pixels. Later items are drawn over earlier ones within
-/// each layer; the layers are: triangles under discs (`under`), discs, triangles over discs
-/// (`over`), text.
+/// each layer; the layers are: triangles under discs (`under`), shaded spheres (`spheres`:
+/// the 3-D view's particles, given far to near so that nearer ones cover farther ones),
+/// discs, triangles over discs (`over`), text.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Scene {
     pub width: u32,
     pub height: u32,
     pub background: Rgba,
     pub under: Vec<FlatVertex>,
+    /// Sprites shaded as spheres lit from the upper left and front.
+    pub spheres: Vec<Disc>,
     pub discs: Vec<Disc>,
     pub over: Vec<FlatVertex>,
     pub texts: Vec<Text>,
@@ -102,6 +105,19 @@ impl Scene {
         );
     }
 
+    /// A quadrilateral a, b, c, d (in order round it) under the discs.
+    pub fn quad_under(&mut self, a: [f32; 2], b: [f32; 2], c: [f32; 2], d: [f32; 2], color: Rgba) {
+        quad(&mut self.under, a, b, c, d, color);
+    }
+
+    /// A straight line of `width` pixels under the spheres and discs.
+    pub fn line_under(&mut self, a: [f32; 2], b: [f32; 2], width: f32, color: Rgba) {
+        let over = std::mem::take(&mut self.over);
+        self.line(a, b, width, color);
+        let drawn = std::mem::replace(&mut self.over, over);
+        self.under.extend(drawn);
+    }
+
     /// A straight line of `width` pixels over the discs.
     pub fn line(&mut self, a: [f32; 2], b: [f32; 2], width: f32, color: Rgba) {
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -145,6 +161,15 @@ impl Scene {
         ] {
             self.over.push(FlatVertex { pos: p, color });
         }
+    }
+
+    /// A sprite shaded as a sphere of `radius` pixels (drawn in the order given).
+    pub fn sphere(&mut self, center: [f32; 2], radius: f32, color: Rgba) {
+        self.spheres.push(Disc {
+            center,
+            radius,
+            color,
+        });
     }
 
     pub fn disc(&mut self, center: [f32; 2], radius: f32, color: Rgba) {

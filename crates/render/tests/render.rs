@@ -94,3 +94,43 @@ fn the_scene_is_actually_drawn() {
         .count();
     assert!(ink > 30, "no text drawn ({ink} dark pixels)");
 }
+
+#[test]
+fn a_sphere_sprite_is_lit_by_lamberts_law_from_the_upper_left() {
+    // One grey sphere of radius 40 px on black. The shader's light: direction
+    // (−0.45, 0.6, 0.66) normalised, ambient 0.35, diffuse 0.65, highlight 0.25 n·h^24.
+    let mut s = Scene::new(120, 120, [0.0, 0.0, 0.0, 1.0]);
+    s.sphere([60.0, 60.0], 40.0, [0.5, 0.5, 0.5, 1.0]);
+    let gpu = Gpu::headless().unwrap();
+    let renderer = Renderer::new(&gpu, OFFSCREEN_FORMAT);
+    let image = renderer.render_to_image(&gpu, &s).unwrap();
+    let l = {
+        let v = [-0.45f64, 0.6, 0.66];
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        v.map(|c| c / n)
+    };
+    let expected = |n: [f64; 3]| {
+        let diffuse = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]).max(0.0);
+        let h = [l[0], l[1], l[2] + 1.0];
+        let hn = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        let nh = ((n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / hn).max(0.0);
+        255.0 * (0.5 * (0.35 + 0.65 * diffuse) + 0.25 * nh.powi(24)).min(1.0)
+    };
+    // At the centre the normal faces the viewer; 20 px right of it, n = (0.5, 0, 0.866);
+    // 20 px up and left, n = (−0.354, 0.354, 0.866). Tolerance: 3 of 255 (8-bit rounding
+    // and the pixel centre half a pixel off the sample point).
+    for (px, n) in [
+        ((60, 60), [0.0, 0.0, 1.0]),
+        ((80, 60), [0.5, 0.0, 0.75f64.sqrt()]),
+        ((46, 46), [-0.35, 0.35, (1.0f64 - 2.0 * 0.35 * 0.35).sqrt()]),
+    ] {
+        let got = image.get_pixel(px.0, px.1).0[0] as f64;
+        assert!(
+            (got - expected(n)).abs() <= 3.0,
+            "pixel {px:?}: {got} against {:.1}",
+            expected(n)
+        );
+    }
+    // Outside the disc: the background.
+    assert_eq!(image.get_pixel(60, 5).0, [0, 0, 0, 255]);
+}

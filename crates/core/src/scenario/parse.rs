@@ -149,7 +149,7 @@ impl Scenario {
             file,
             "dimensions",
             format!(
-                "{command} handles 2-D scenarios only, and this one is 3-D (dimensions = {}); `sediment-mps run` runs it headless (its series, particle CSVs with a z column, VTK, Rerun and checkpoints) and `sediment-mps figures` draws its mid-plane",
+                "{command} handles 2-D scenarios only, and this one is 3-D (dimensions = {}); `sediment-mps run` runs it headless (its series, particle CSVs with a z column, VTK, Rerun and checkpoints), `sediment-mps figures` draws its mid-plane and 3-D views, and `sediment-mps view` shows it in the 3-D window",
                 self.dimensions
             ),
         ))

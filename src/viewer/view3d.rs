@@ -1,0 +1,423 @@
+//! The window's 3-D view: a 3-D scenario runs on the solver thread, as in 2-D, and the
+//! window draws its newest frame through an orbit camera with the figures'
+//! [`draw_view3d`] and the same renderer (through [`paint::SceneCallback`]). Drag to
+//! orbit, scroll to zoom, a section plane to show, the colour modes of 2-D.
+
+use super::paint;
+use super::session::default_solver_threads;
+use super::{ViewOptions, save_color_image};
+use crate::figures::ColorMode;
+use crate::figures::view3d::{MAX_PITCH, OrbitCamera, View3dOptions, draw_view3d};
+use crate::render::scene::Scene;
+use crate::scenario::Scenario;
+use crate::simulation::{RunControl, Simulation, SolverThread};
+use crate::stream::{Consumer, Frame, Outcome, RunEnd, RunHeader};
+use crate::wiring::{Attached, Wiring};
+use eframe::{egui, egui_wgpu};
+use glam::DVec3;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// What the solver thread has sent the window.
+#[derive(Default)]
+pub struct Latest3d {
+    pub header: Option<Arc<RunHeader<DVec3>>>,
+    pub frame: Option<Arc<Frame<DVec3>>>,
+    pub end: Option<Arc<RunEnd<DVec3>>>,
+    /// The fastest fluid particle of any frame so far (m/s): the speed colour scale.
+    pub max_speed: f64,
+}
+
+struct LatestConsumer {
+    latest: Arc<Mutex<Latest3d>>,
+    repaint: Box<dyn Fn() + Send + Sync>,
+}
+
+impl Consumer<DVec3> for LatestConsumer {
+    fn on_start(&mut self, header: &RunHeader<DVec3>) -> anyhow::Result<()> {
+        self.latest.lock().unwrap().header = Some(Arc::new(header.clone()));
+        (self.repaint)();
+        Ok(())
+    }
+    fn on_frame(&mut self, f: &Frame<DVec3>) -> anyhow::Result<()> {
+        let fastest = (0..f.pos.len())
+            .filter(|&i| f.kind[i].is_fluid())
+            .map(|i| f.vel[i].length())
+            .fold(0.0, f64::max);
+        {
+            let mut l = self.latest.lock().unwrap();
+            l.max_speed = l.max_speed.max(fastest);
+            l.frame = Some(Arc::new(f.clone()));
+        }
+        (self.repaint)();
+        Ok(())
+    }
+    fn on_end(&mut self, end: &RunEnd<DVec3>) -> anyhow::Result<()> {
+        self.latest.lock().unwrap().end = Some(Arc::new(end.clone()));
+        (self.repaint)();
+        Ok(())
+    }
+}
+
+/// A 3-D scenario running on the solver thread for the window.
+pub struct Session3d {
+    pub scenario: Scenario,
+    pub control: Arc<RunControl>,
+    pub latest: Arc<Mutex<Latest3d>>,
+    pub particles: usize,
+    solver: Option<SolverThread<DVec3>>,
+    consumers: Option<Attached>,
+}
+
+impl Session3d {
+    pub fn start(
+        scenario: Scenario,
+        opts: &super::session::SessionOptions,
+        repaint: Box<dyn Fn() + Send + Sync>,
+    ) -> Self {
+        let setup = scenario.setup_in::<DVec3>();
+        let particles = setup.state.particles.len();
+        let latest = Arc::new(Mutex::new(Latest3d::default()));
+        let control = Arc::new(RunControl::new());
+        control.set_paused(opts.start_paused);
+        control.set_realtime(opts.realtime);
+        let mut wiring = Wiring::<DVec3>::new();
+        wiring.attach(
+            "window",
+            Box::new(LatestConsumer {
+                latest: latest.clone(),
+                repaint,
+            }),
+        );
+        let (out, consumers) = wiring.finish();
+        let mut sim = Simulation::new(setup);
+        sim.output_interval = opts.frame_interval.min(sim.output_interval);
+        if let Some(t) = opts.until {
+            sim.end_time = t;
+        }
+        let threads = opts.threads.unwrap_or_else(default_solver_threads);
+        let solver = sim.spawn_controlled(out, control.clone(), Some(threads));
+        Self {
+            scenario,
+            control,
+            latest,
+            particles,
+            solver: Some(solver),
+            consumers: Some(consumers),
+        }
+    }
+
+    /// Stops the solver and waits for it and the window's consumer.
+    pub fn shutdown(&mut self) -> anyhow::Result<()> {
+        self.control.request_stop();
+        if let Some(h) = self.solver.take() {
+            let _ = h.join();
+        }
+        if let Some(c) = self.consumers.take() {
+            c.join()?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Session3d {
+    fn drop(&mut self) {
+        let _ = self.shutdown();
+    }
+}
+
+/// The window of a 3-D scenario.
+pub struct Viewer3dApp {
+    opts: ViewOptions,
+    pub session: Session3d,
+    /// `None` until the first paint fits it to the view.
+    pub camera: Option<OrbitCamera>,
+    pub color: ColorMode,
+    /// The section plane is shown, at z = `section_z` (m).
+    pub section: bool,
+    pub section_z: f64,
+    tank: DVec3,
+    d0: f64,
+    painted_frames: u64,
+    scene_cache: Option<(SceneKey, Arc<Scene>)>,
+    saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
+    screenshot_pending: bool,
+    exit_screenshot_requested: bool,
+    closing: bool,
+}
+
+/// What the 3-D view's scene depends on.
+#[derive(Clone, PartialEq)]
+struct SceneKey {
+    frame: Option<(u64, f64)>,
+    camera: OrbitCamera,
+    color: ColorMode,
+    section: Option<f64>,
+    size: [f32; 2],
+    max_speed: f64,
+}
+
+const BACKGROUND: [f32; 4] = [0.96, 0.96, 0.96, 1.0];
+
+impl Viewer3dApp {
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        opts: ViewOptions,
+        scenario: Scenario,
+    ) -> anyhow::Result<Self> {
+        let rs = cc.wgpu_render_state.as_ref().ok_or_else(|| {
+            anyhow::anyhow!("the window has no wgpu renderer (eframe was started without wgpu)")
+        })?;
+        paint::install(rs);
+        if rs.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu {
+            cc.egui_ctx
+                .tessellation_options_mut(|o| o.feathering = false);
+        }
+        let t = &scenario.tank;
+        let tank = DVec3::new(t.width, t.height, t.breadth.unwrap_or(0.0));
+        let d0 = scenario.physics.d0;
+        let ctx = cc.egui_ctx.clone();
+        let session = Session3d::start(
+            scenario,
+            &opts.session,
+            Box::new(move || ctx.request_repaint()),
+        );
+        Ok(Self {
+            opts,
+            session,
+            camera: None,
+            color: ColorMode::Phase,
+            section: false,
+            section_z: 0.5 * tank.z,
+            tank,
+            d0,
+            painted_frames: 0,
+            scene_cache: None,
+            saved: Arc::default(),
+            screenshot_pending: false,
+            exit_screenshot_requested: false,
+            closing: false,
+        })
+    }
+
+    /// The scene the view last drew.
+    pub fn scene(&self) -> Option<&Scene> {
+        self.scene_cache.as_ref().map(|(_, s)| s.as_ref())
+    }
+
+    /// The camera that frames the tank in a view of `size` pixels.
+    pub fn fitted_camera(&self, size: [f32; 2]) -> OrbitCamera {
+        fitted(self.tank, size)
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let paused = self.session.control.is_paused();
+            if ui.button(if paused { "Play" } else { "Pause" }).clicked() {
+                self.session.control.set_paused(!paused);
+            }
+            if ui.button("Step").clicked() {
+                self.session.control.step_once();
+            }
+            let l = self.session.latest.lock().unwrap();
+            let (t, step) = l.frame.as_ref().map_or((0.0, 0), |f| (f.time, f.step));
+            ui.label(format!(
+                "{} — 3-D, {} particles — t = {t:.3} s, step {step}",
+                self.session.scenario.name, self.session.particles
+            ));
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        ui.heading("3-D view");
+        ui.label("Drag to orbit, scroll to zoom.");
+        ui.separator();
+        ui.label("Colour");
+        for mode in ColorMode::ALL {
+            ui.radio_value(&mut self.color, mode, mode.name());
+        }
+        ui.separator();
+        ui.checkbox(&mut self.section, "section plane");
+        ui.add_enabled(
+            self.section,
+            egui::Slider::new(&mut self.section_z, 0.0..=self.tank.z)
+                .text("z (m)")
+                .fixed_decimals(3),
+        );
+        ui.label(if self.section {
+            "What lies in front of the plane is cut away."
+        } else {
+            "The water's surface over the sediment."
+        });
+        ui.separator();
+        if ui.button("Reset camera").clicked() {
+            self.camera = None;
+        }
+    }
+
+    fn error_banner(&self, ui: &mut egui::Ui) {
+        let end = self.session.latest.lock().unwrap().end.clone();
+        if let Some(end) = end {
+            match &end.outcome {
+                Outcome::Failed { step, time, error } => {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(190, 30, 30),
+                        format!("the solver failed at step {step}, t = {time:.4} s: {error}"),
+                    );
+                }
+                Outcome::Completed => {
+                    ui.label(format!("the run completed at t = {:.3} s", end.time));
+                }
+                Outcome::Stopped { .. } => {}
+            }
+        }
+    }
+
+    /// Orbit by a drag of `delta` pixels, zoom by a factor (> 1 nearer).
+    pub fn orbit(&mut self, delta: [f32; 2], zoom: f64, size: [f32; 2]) {
+        let fitted = self.fitted_camera(size);
+        let cam = self.camera.get_or_insert(fitted);
+        cam.yaw -= 0.008 * delta[0] as f64;
+        cam.pitch = (cam.pitch + 0.008 * delta[1] as f64).clamp(-0.3, MAX_PITCH);
+        cam.distance = (cam.distance / zoom).clamp(0.05, 100.0);
+    }
+
+    fn particle_view(&mut self, ui: &mut egui::Ui) {
+        let (rect, response) =
+            ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        let size = [rect.width() * ppp, rect.height() * ppp];
+        if response.dragged() {
+            let d = response.drag_delta() * ppp;
+            self.orbit([d.x, d.y], 1.0, size);
+        }
+        if response.hovered() {
+            let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            let factor = zoom as f64 * (scroll as f64 / 400.0).exp();
+            if factor != 1.0 {
+                self.orbit([0.0, 0.0], factor, size);
+            }
+        }
+        let camera = *self.camera.get_or_insert_with(|| fitted(self.tank, size));
+        let (frame, max_speed) = {
+            let l = self.session.latest.lock().unwrap();
+            (l.frame.clone(), l.max_speed)
+        };
+        let section = self.section.then_some(self.section_z);
+        let key = SceneKey {
+            frame: frame.as_ref().map(|f| (f.step, f.time)),
+            camera,
+            color: self.color,
+            section,
+            size,
+            max_speed,
+        };
+        let scene = match &self.scene_cache {
+            Some((k, scene)) if *k == key => scene.clone(),
+            _ => {
+                let mut scene =
+                    Scene::new(size[0].max(1.0) as u32, size[1].max(1.0) as u32, BACKGROUND);
+                if let Some(f) = &frame {
+                    let opts = View3dOptions {
+                        color: self.color,
+                        section_z: section,
+                        d0: self.d0,
+                        tank: self.tank,
+                        reference_speed: max_speed.max(0.05),
+                    };
+                    draw_view3d(&mut scene, [0.0, 0.0], size, f, &camera, &opts);
+                }
+                let scene = Arc::new(scene);
+                self.scene_cache = Some((key, scene.clone()));
+                scene
+            }
+        };
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            paint::SceneCallback { scene },
+        ));
+    }
+
+    fn request_screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
+        let saved = self.saved.clone();
+        let repaint = ctx.clone();
+        self.screenshot_pending = true;
+        ctx.request_screenshot(move |image| {
+            let result = save_color_image(&image, &path).map(|_| path);
+            *saved.lock().unwrap() = Some(result.map_err(|e| format!("{e:#}")));
+            repaint.request_repaint();
+        });
+    }
+}
+
+fn fitted(tank: DVec3, size: [f32; 2]) -> OrbitCamera {
+    OrbitCamera::for_tank(tank, tank.y.min(0.5), (size[0] / size[1].max(1.0)) as f64)
+}
+
+impl eframe::App for Viewer3dApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let bare = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::Panel::top("controls")
+            .frame(bare)
+            .show(ui, |ui| self.top_bar(ui));
+        egui::Panel::left("side")
+            .frame(bare)
+            .default_size(260.0)
+            .show(ui, |ui| self.side_panel(ui));
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            egui::Frame::new().inner_margin(4.0).show(ui, |ui| {
+                ui.set_width(ui.available_width());
+                self.error_banner(ui);
+            });
+            self.particle_view(ui);
+        });
+        self.painted_frames += 1;
+        if let Some(result) = self.saved.lock().unwrap().take() {
+            self.screenshot_pending = false;
+            if let Err(e) = result {
+                eprintln!("{e}");
+            }
+        }
+        let run_ended = self.session.latest.lock().unwrap().end.is_some();
+        if self
+            .opts
+            .exit_after_frames
+            .is_some_and(|n| self.painted_frames >= n)
+            || (self.opts.exit_at_end && run_ended)
+        {
+            match (&self.opts.screenshot, self.screenshot_pending) {
+                (Some(path), false) if !self.exit_screenshot_requested => {
+                    self.exit_screenshot_requested = true;
+                    let path = path.clone();
+                    self.request_screenshot(&ctx, path);
+                }
+                (_, true) => {}
+                _ if !self.closing => {
+                    self.closing = true;
+                    let l = self.session.latest.lock().unwrap();
+                    let (t, step) = l.frame.as_ref().map_or((0.0, 0), |f| (f.time, f.step));
+                    println!(
+                        "window: {} frames; solver: {step} steps to t = {t:.3} s (3-D)",
+                        self.painted_frames
+                    );
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+                _ => {}
+            }
+        }
+        let scripted = self.opts.exit_after_frames.is_some() || self.opts.exit_at_end;
+        if !self.session.control.is_paused() || scripted {
+            let period = std::time::Duration::from_secs_f64(1.0 / self.opts.max_fps.max(1.0));
+            ctx.request_repaint_after(period);
+        }
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
+    fn on_exit(&mut self) {
+        let _ = self.session.shutdown();
+    }
+}

@@ -1,0 +1,179 @@
+//! The window's 3-D view, headless: egui_kittest drives the real `Viewer3dApp` on the
+//! software renderer. A snapshot of the 3-D dam break at t = 0 against a committed image,
+//! and the interactions: drag to orbit, scroll to zoom, the section plane, the colour mode,
+//! pause and play.
+
+use eframe::egui;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use sediment_mps::figures::ColorMode;
+use sediment_mps::scenario::Scenario;
+use sediment_mps::viewer::ViewOptions;
+use sediment_mps::viewer::session::SessionOptions;
+use sediment_mps::viewer::view3d::Viewer3dApp;
+use std::time::{Duration, Instant};
+
+fn harness(scenario: &str, paused: bool) -> Harness<'static, Viewer3dApp> {
+    let (sc, _) = Scenario::load(scenario).expect("built-in scenario");
+    let opts = ViewOptions {
+        scenario: scenario.to_string(),
+        session: SessionOptions {
+            threads: Some(1),
+            start_paused: paused,
+            ..SessionOptions::default()
+        },
+        show_rates: false,
+        ..ViewOptions::default()
+    };
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .wgpu()
+        .build_eframe(move |cc| Viewer3dApp::new(cc, opts, sc).expect("the 3-D window starts"))
+}
+
+fn newest_step(app: &Viewer3dApp) -> Option<u64> {
+    app.session
+        .latest
+        .lock()
+        .unwrap()
+        .frame
+        .as_ref()
+        .map(|f| f.step)
+}
+
+/// Steps the UI until `done` holds (the solver runs on its own thread), at most 60 s.
+fn step_until(
+    h: &mut Harness<'static, Viewer3dApp>,
+    what: &str,
+    done: impl Fn(&Viewer3dApp) -> bool,
+) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.step();
+}
+
+#[test]
+fn snapshot_of_the_3d_dam_break_at_the_opening() {
+    let mut h = harness("dam-break-3d", true);
+    step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
+    h.run_steps(3);
+    // Tolerance: kittest's default, as the 2-D window's snapshot (tests/viewer.rs).
+    // Regenerate with UPDATE_SNAPSHOTS=1 after a deliberate change.
+    h.snapshot("viewer3d_dam_break_t0");
+}
+
+#[test]
+fn dragging_orbits_and_scrolling_zooms_the_camera() {
+    let mut h = harness("dam-break-3d", true);
+    step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
+    let before = h.state().camera.expect("the first paint fits the camera");
+    // A drag of 100 points to the right in the view, in steps.
+    let start = egui::pos2(800.0, 400.0);
+    h.event(egui::Event::PointerMoved(start));
+    h.event(egui::Event::PointerButton {
+        pos: start,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.step();
+    for k in 1..=10 {
+        h.event(egui::Event::PointerMoved(
+            start + egui::vec2(10.0 * k as f32, 0.0),
+        ));
+        h.step();
+    }
+    h.event(egui::Event::PointerButton {
+        pos: start + egui::vec2(100.0, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    h.step();
+    let dragged = h.state().camera.unwrap();
+    assert!(
+        dragged.yaw < before.yaw - 0.3,
+        "{} → {}",
+        before.yaw,
+        dragged.yaw
+    );
+    assert_eq!(dragged.distance, before.distance);
+    assert_eq!(dragged.pitch, before.pitch);
+    // Scrolling up in the view brings the camera nearer.
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 200.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Default::default(),
+    });
+    h.run_steps(20);
+    let zoomed = h.state().camera.unwrap();
+    assert!(
+        zoomed.distance < 0.8 * dragged.distance,
+        "{} → {}",
+        dragged.distance,
+        zoomed.distance
+    );
+    h.get_by_label("Reset camera").click();
+    h.run_steps(2);
+    assert_eq!(h.state().camera, Some(before));
+}
+
+#[test]
+fn the_section_plane_and_colour_mode_follow_the_side_panel() {
+    let mut h = harness("dam-break-3d", true);
+    step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
+    let surface = h.state().scene().map(|s| s.spheres.len()).unwrap();
+    assert!(!h.state().section);
+    h.get_by_label("section plane").click();
+    h.run_steps(2);
+    assert!(h.state().section);
+    // The section shows the front half of the channel's water, cut at mid-breadth: more
+    // than the surface view's particles (the surface and the sediment), fewer than all.
+    let section = h.state().scene().map(|s| s.spheres.len()).unwrap();
+    let frame = h
+        .state()
+        .session
+        .latest
+        .lock()
+        .unwrap()
+        .frame
+        .clone()
+        .unwrap();
+    let liquid = frame.kind.iter().filter(|k| k.is_fluid()).count();
+    assert!(
+        section > surface && section < liquid,
+        "{surface} {section} {liquid}"
+    );
+    h.get_by_label("pressure").click();
+    h.run_steps(2);
+    assert_eq!(h.state().color, ColorMode::Pressure);
+}
+
+#[test]
+fn pause_stops_the_3d_solver_and_play_resumes_it() {
+    let mut h = harness("hydrostatic-3d", false);
+    step_until(&mut h, "frames while running", |a| {
+        newest_step(a).unwrap_or(0) > 0
+    });
+    h.get_by_label("Pause").click();
+    h.step();
+    assert!(h.state().session.control.is_paused());
+    std::thread::sleep(Duration::from_millis(800));
+    h.step();
+    let frozen = newest_step(h.state());
+    std::thread::sleep(Duration::from_millis(800));
+    h.step();
+    assert_eq!(newest_step(h.state()), frozen, "frames came while paused");
+    h.get_by_label("Play").click();
+    h.step();
+    step_until(&mut h, "frames after play", |a| newest_step(a) > frozen);
+}
