@@ -48,7 +48,7 @@ impl OrbitCamera {
     pub fn for_tank(tank: DVec3, top: f64, aspect: f64) -> Self {
         let mut cam = OrbitCamera {
             target: DVec3::new(0.5 * tank.x, 0.35 * top, 0.5 * tank.z),
-            yaw: 0.45,
+            yaw: -0.45,
             pitch: 0.5,
             distance: 1.0,
             fov_y: 30f64.to_radians(),
