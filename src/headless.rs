@@ -310,6 +310,13 @@ pub fn run_3d_with(
     summary.resumed_from_s = history.as_ref().map(|h| h.resumed_at);
     wiring.attach("summary.json", Box::new(summary));
     wiring.attach(
+        "pressure_probes.csv",
+        Box::new(PressureProbeLog::new(
+            &out.join("pressure_probes.csv"),
+            resumed,
+        )),
+    );
+    wiring.attach(
         "bed-area series",
         Box::new(crate::output::BedAreaLog::create(
             out,

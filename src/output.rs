@@ -325,8 +325,8 @@ impl PressureProbeLog {
     }
 }
 
-impl Consumer for PressureProbeLog {
-    fn on_start(&mut self, header: &RunHeader) -> anyhow::Result<()> {
+impl<V: Vector> Consumer<V> for PressureProbeLog {
+    fn on_start(&mut self, header: &RunHeader<V>) -> anyhow::Result<()> {
         if header.pressure_probes.is_empty() {
             return Ok(());
         }
@@ -354,10 +354,10 @@ impl Consumer for PressureProbeLog {
         }
         Ok(())
     }
-    fn on_frame(&mut self, _f: &Frame) -> anyhow::Result<()> {
+    fn on_frame(&mut self, _f: &Frame<V>) -> anyhow::Result<()> {
         self.flush()
     }
-    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
+    fn on_end(&mut self, _end: &RunEnd<V>) -> anyhow::Result<()> {
         self.flush()
     }
 }
@@ -1030,6 +1030,8 @@ pub struct Summary3d<'a> {
     pub ppe_iterations_max: usize,
     pub timings: &'a crate::pipeline::TimingReport,
     pub probes: &'a [crate::analysis::ProbeRecord],
+    /// Per wall pressure probe: its peak reading (Pa), when it came, and its mean.
+    pub pressure_probes: &'a [crate::analysis::PressureProbeRecord],
     /// The deposit over the bed's area, the suspension, the surge's reach by direction
     /// and the run-up at each side wall.
     pub engineering: &'a crate::analysis::BedAreaRecord,
@@ -1054,6 +1056,7 @@ pub struct Summary3dWriter {
     iter_max: usize,
     steps: u64,
     probes: crate::analysis::ProbeRecords,
+    pressure_probes: crate::analysis::PressureProbeRecords,
     area: BedArea,
     /// Where a resumed run started ([`Summary3d::resumed_from_s`]).
     pub resumed_from_s: Option<f64>,
@@ -1072,6 +1075,7 @@ impl Summary3dWriter {
             iter_max: 0,
             steps: 0,
             probes: Default::default(),
+            pressure_probes: Default::default(),
             area: BedArea::default(),
             resumed_from_s: None,
         }
@@ -1081,11 +1085,17 @@ impl Summary3dWriter {
 impl Consumer<glam::DVec3> for Summary3dWriter {
     fn on_start(&mut self, header: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
         self.area = BedArea::for_run(header);
+        self.pressure_probes =
+            crate::analysis::PressureProbeRecords::for_probes(&header.pressure_probes);
         self.counts = Counts {
             liquid: header.liquid,
             solid: header.solid,
             wall: header.wall,
         };
+        Ok(())
+    }
+    fn on_pressures(&mut self, s: &PressureSample) -> anyhow::Result<()> {
+        self.pressure_probes.observe(s);
         Ok(())
     }
     fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
@@ -1117,6 +1127,7 @@ impl Consumer<glam::DVec3> for Summary3dWriter {
             ppe_iterations_max: self.iter_max,
             timings: &end.timings,
             probes: self.probes.records(),
+            pressure_probes: self.pressure_probes.records(),
             engineering: self.area.record(),
             peak_memory_mib: peak_memory_mib(),
             resumed_from_s: self.resumed_from_s,

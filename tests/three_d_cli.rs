@@ -426,3 +426,60 @@ fn a_3d_run_reads_its_deposit_surge_and_run_up_over_the_bed() {
     let png = image::open(out.join("bed_map.png")).unwrap();
     assert!(png.width() > 1000 && png.height() > 300);
 }
+
+#[test]
+fn a_3d_wall_pressure_probe_reads_the_bed_under_still_water() {
+    let dir = scratch("pressure-3d");
+    let file = dir.join("small-3d.toml");
+    let text =
+        format!("{SMALL_3D}\n[[pressure_probes]]\nname = \"bed\"\nx = 0.05\ny = 0.0\nz = 0.03\n");
+    std::fs::write(&file, &text).unwrap();
+    let out = dir.join("out");
+    let o = cli()
+        .args(["run", "--until", "0.1", "--quiet", "--out"])
+        .arg(&out)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let series = std::fs::read_to_string(out.join("pressure_probes.csv")).unwrap();
+    let mut lines = series.lines();
+    assert_eq!(lines.next(), Some("time_s,step,p_bed_pa"));
+    let readings: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            (v[0], v[2])
+        })
+        .collect();
+    let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    assert_eq!(
+        readings.len(),
+        steps.lines().count() - 1,
+        "one reading a step"
+    );
+    // The bed's first wall layer lies d0/2 under the bed: ρ g (h + d0/2) under 6 cm of
+    // water, read as the mean over 0.05–0.1 s (after the start, when the pressure builds
+    // from nothing). Tolerance: the 3-D hydrostatic case's regression bound (validate's
+    // hydrostatic-3d, 10 %).
+    let expected = 1000.0 * 9.81 * 0.065;
+    let late: Vec<f64> = readings
+        .iter()
+        .filter(|r| r.0 >= 0.05)
+        .map(|r| r.1)
+        .collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    assert!(
+        (mean / expected - 1.0).abs() < 0.10,
+        "{mean} Pa against {expected} Pa"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["pressure_probes"][0]["name"], "bed");
+    // A z outside the tank, and a z in a 2-D scenario, are errors that name the field.
+    let bad =
+        format!("{SMALL_3D}\n[[pressure_probes]]\nname = \"bed\"\nx = 0.05\ny = 0.0\nz = 0.5\n");
+    assert_mentions(
+        &error_of(&bad),
+        &["case.toml", "pressure_probes[0].z", "outside the tank"],
+    );
+}

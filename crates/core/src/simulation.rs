@@ -151,8 +151,10 @@ pub fn pressure_probe_reading<V: Vector>(
         },
         None => crate::solver::NO_BODY,
     };
-    // Wall pressure probes are 2-D only (the scenario check refuses them in 3-D).
-    let mut x = V::from_axes(|k| [probe.x, probe.y, 0.0][k]);
+    // In 3-D at the probe's z (the mid-breadth by default); bodies are 2-D only.
+    let mid = 0.5 * (p.domain[0].axis(V::DIM - 1) + p.domain[1].axis(V::DIM - 1));
+    let at = [probe.x, probe.y, probe.z.unwrap_or(mid)];
+    let mut x = V::from_axes(|k| at[k]);
     if body != crate::solver::NO_BODY {
         let (spec, st) = (&p.bodies[body as usize], &state.bodies[body as usize]);
         x = crate::solver::bodies::place(x, spec.centre, st.displacement, st.angle);

@@ -38,6 +38,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../../assets/scenarios/dam-break.toml"),
     ),
     (
+        "kleefsman-2005-3d",
+        include_str!("../../../../assets/scenarios/kleefsman-2005-3d.toml"),
+    ),
+    (
         "lobovsky-2014-h300",
         include_str!("../../../../assets/scenarios/lobovsky-2014-h300.toml"),
     ),
@@ -483,6 +487,9 @@ pub struct PressureProbe {
     pub name: String,
     pub x: f64,
     pub y: f64,
+    /// z (m) in 3-D; the tank's mid-breadth by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<f64>,
     /// Sensor radius in d0 ([`PRESSURE_PROBE_RADIUS`] by default).
     #[serde(default = "default_probe_radius")]
     pub radius: f64,

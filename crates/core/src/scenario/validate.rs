@@ -98,6 +98,12 @@ impl Scenario {
                         "a z is for a 3-D scenario (set dimensions = 3)".into(),
                     ));
                 }
+                if let Some(i) = self.pressure_probes.iter().position(|p| p.z.is_some()) {
+                    return Err(bad(
+                        &format!("pressure_probes[{i}].z"),
+                        "a z is for a 3-D scenario (set dimensions = 3)".into(),
+                    ));
+                }
                 Ok(())
             }
             3 => {
@@ -116,9 +122,6 @@ impl Scenario {
                 };
                 if !self.bodies.is_empty() {
                     return Err(not_yet("bodies", "moving bodies"));
-                }
-                if !self.pressure_probes.is_empty() {
-                    return Err(not_yet("pressure_probes", "wall pressure probes"));
                 }
                 if let Some(i) = self.blocks.iter().position(|b| b.interface.is_some()) {
                     return Err(not_yet(
@@ -1044,8 +1047,17 @@ impl Scenario {
                     }
                 },
             };
+            if let (Some(z), Some(b)) = (p.z, self.tank.breadth)
+                && !(z.is_finite() && (0.0..=b).contains(&z))
+            {
+                return Err(bad(
+                    &format!("{field}.z"),
+                    format!("{z} m lies outside the tank (0 to {b} m)"),
+                ));
+            }
             let r = p.radius * self.physics.d0;
-            let x = DVec2::new(p.x, p.y);
+            let z = p.z.unwrap_or(0.5 * self.tank.breadth.unwrap_or(0.0));
+            let x = glam::DVec3::new(p.x, p.y, z);
             if !setup_walls
                 .iter()
                 .any(|(w, b)| *b == body && (*w - x).length() <= r)
@@ -1067,16 +1079,26 @@ impl Scenario {
         Ok(())
     }
 
-    /// The wall particles' start places with their body (or NO_BODY), without the fluid.
-    fn wall_places(&self) -> Vec<(DVec2, u32)> {
+    /// The wall particles' start places with their body (or NO_BODY), without the fluid;
+    /// z = 0 in 2-D.
+    fn wall_places(&self) -> Vec<(glam::DVec3, u32)> {
         if self.pressure_probes.is_empty() {
             return Vec::new();
         }
-        let (parts, _) = self.particles();
-        (0..parts.len())
-            .filter(|&i| parts.kind[i] == Kind::Wall)
-            .map(|i| (parts.pos[i], parts.body[i]))
-            .collect()
+        let walls = |pos: &[glam::DVec3], kind: &[Kind], body: &[u32]| {
+            (0..pos.len())
+                .filter(|&i| kind[i] == Kind::Wall)
+                .map(|i| (pos[i], body[i]))
+                .collect()
+        };
+        if self.dimensions == 3 {
+            let (parts, _) = self.particles_in::<glam::DVec3>();
+            walls(&parts.pos, &parts.kind, &parts.body)
+        } else {
+            let (parts, _) = self.particles();
+            let pos: Vec<glam::DVec3> = parts.pos.iter().map(|p| p.extend(0.0)).collect();
+            walls(&pos, &parts.kind, &parts.body)
+        }
     }
 
     /// `[[probes]]`: inside the tank, with unique names.

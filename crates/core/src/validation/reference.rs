@@ -20,6 +20,10 @@ pub const FILES: &[(&str, &str)] = &[
         "gotoh-fredsoe-2000",
         include_str!("../../../../assets/reference/gotoh-fredsoe-2000.csv"),
     ),
+    (
+        "kleefsman-2005-spheric-test2",
+        include_str!("../../../../assets/reference/kleefsman-2005-spheric-test2.csv"),
+    ),
 ];
 
 /// A reference file, parsed.

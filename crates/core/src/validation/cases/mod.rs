@@ -7,6 +7,7 @@ pub mod dam_break;
 pub mod floating_box;
 pub mod hydrostatic;
 pub mod hydrostatic_3d;
+pub mod kleefsman;
 pub mod lobovsky;
 pub mod lock_exchange;
 pub mod paper_case;
@@ -30,4 +31,5 @@ pub const ALL: &[Case] = &[
     paper_convergence::CASE,
     hydrostatic_3d::CASE,
     dam_break::CASE_3D,
+    kleefsman::CASE,
 ];
