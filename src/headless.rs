@@ -18,7 +18,7 @@ use anyhow::{Context, bail};
 use glam::{DVec2, DVec3};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -297,25 +297,11 @@ pub fn run_3d_with(
     let out = &opts.out;
     let resumed = history.is_some();
     let mut wiring = Wiring::<DVec3>::new();
-    wiring.attach(
-        "steps.csv",
-        Box::new(StepLog::create(&out.join("steps.csv"), resumed)?),
-    );
-    wiring.attach(
-        "probes.csv",
-        Box::new(ProbeLog::create(&out.join("probes.csv"), resumed)?),
-    );
+    attach_series(&mut wiring, out, resumed)?;
     let mut summary =
         crate::output::Summary3dWriter::new(out, &run.scenario.name, &run.file, threads);
     summary.resumed_from_s = history.as_ref().map(|h| h.resumed_at);
     wiring.attach("summary.json", Box::new(summary));
-    wiring.attach(
-        "pressure_probes.csv",
-        Box::new(PressureProbeLog::new(
-            &out.join("pressure_probes.csv"),
-            resumed,
-        )),
-    );
     wiring.attach(
         "bed-area series",
         Box::new(crate::output::BedAreaLog::create(
@@ -353,6 +339,33 @@ pub fn run_3d_with(
         wiring.attach("progress", Box::new(progress));
     }
     Ok(run.spawn(opts, wiring)?.1)
+}
+
+/// The series every run writes in either dimension: `steps.csv`, `probes.csv` and
+/// `pressure_probes.csv` (`resumed`: appended to the first part's, [`History::keep`]).
+///
+/// [`History::keep`]: crate::output::History::keep
+fn attach_series<V: Vector>(
+    wiring: &mut Wiring<V>,
+    out: &Path,
+    resumed: bool,
+) -> anyhow::Result<()> {
+    wiring.attach(
+        "steps.csv",
+        Box::new(StepLog::create(&out.join("steps.csv"), resumed)?),
+    );
+    wiring.attach(
+        "probes.csv",
+        Box::new(ProbeLog::create(&out.join("probes.csv"), resumed)?),
+    );
+    wiring.attach(
+        "pressure_probes.csv",
+        Box::new(PressureProbeLog::new(
+            &out.join("pressure_probes.csv"),
+            resumed,
+        )),
+    );
+    Ok(())
 }
 
 /// A scenario ready to run: its text and label, the parsed scenario, and its setup with
@@ -520,21 +533,7 @@ fn attach_outputs(
 ) -> anyhow::Result<()> {
     let out = &opts.out;
     let resumed = history.is_some();
-    wiring.attach(
-        "steps.csv",
-        Box::new(StepLog::create(&out.join("steps.csv"), resumed)?),
-    );
-    wiring.attach(
-        "probes.csv",
-        Box::new(ProbeLog::create(&out.join("probes.csv"), resumed)?),
-    );
-    wiring.attach(
-        "pressure_probes.csv",
-        Box::new(PressureProbeLog::new(
-            &out.join("pressure_probes.csv"),
-            resumed,
-        )),
-    );
+    attach_series(wiring, out, resumed)?;
     wiring.attach(
         "bodies.csv",
         Box::new(BodyLog::new(&out.join("bodies.csv"), resumed)),

@@ -31,6 +31,24 @@ z = 0.03
 interval = 0.01
 "#;
 
+/// Writes `text` as a scenario file into a scratch folder named `name` and runs `command`
+/// (`run` or `figures`) on it to `until` s, quietly; returns the output folder, after
+/// checking that the command succeeded.
+fn run_case(name: &str, command: &str, text: &str, until: &str) -> std::path::PathBuf {
+    let dir = scratch(name);
+    let file = dir.join("case-3d.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = cli()
+        .args([command, "--until", until, "--quiet", "--out"])
+        .arg(&out)
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
 #[test]
 fn run_writes_a_3d_run_with_z_columns() {
     let dir = scratch("run");
@@ -279,17 +297,7 @@ fn a_resumed_3d_run_is_bit_identical_to_a_straight_one() {
 /// the mid-breadth): Fig. 1's first panel at 0.2 s, Fig. 4 and its series.
 #[test]
 fn figures_of_a_3d_run_draw_its_mid_plane() {
-    let dir = scratch("figures");
-    let file = dir.join("small-3d.toml");
-    std::fs::write(&file, SMALL_3D).unwrap();
-    let out = dir.join("figs");
-    let o = cli()
-        .args(["figures", "--until", "0.21", "--quiet", "--out"])
-        .arg(&out)
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = run_case("figures", "figures", SMALL_3D, "0.21");
     let fig1 = image::open(out.join("fig1.png"))
         .expect("fig1.png")
         .to_rgba8();
@@ -355,17 +363,7 @@ interval = 0.01
 
 #[test]
 fn a_3d_run_reads_its_deposit_surge_and_run_up_over_the_bed() {
-    let dir = scratch("bed-area");
-    let file = dir.join("dump-3d.toml");
-    std::fs::write(&file, DUMP_3D).unwrap();
-    let out = dir.join("out");
-    let o = cli()
-        .args(["run", "--until", "0.02", "--quiet", "--out"])
-        .arg(&out)
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = run_case("bed-area", "run", DUMP_3D, "0.02");
     let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
     // One line per frame (0, 0.01, 0.02 s) under each series' header.
     for (name, header) in [
@@ -429,19 +427,9 @@ fn a_3d_run_reads_its_deposit_surge_and_run_up_over_the_bed() {
 
 #[test]
 fn a_3d_wall_pressure_probe_reads_the_bed_under_still_water() {
-    let dir = scratch("pressure-3d");
-    let file = dir.join("small-3d.toml");
     let text =
         format!("{SMALL_3D}\n[[pressure_probes]]\nname = \"bed\"\nx = 0.05\ny = 0.0\nz = 0.03\n");
-    std::fs::write(&file, &text).unwrap();
-    let out = dir.join("out");
-    let o = cli()
-        .args(["run", "--until", "0.1", "--quiet", "--out"])
-        .arg(&out)
-        .arg(&file)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = run_case("pressure-3d", "run", &text, "0.1");
     let series = std::fs::read_to_string(out.join("pressure_probes.csv")).unwrap();
     let mut lines = series.lines();
     assert_eq!(lines.next(), Some("time_s,step,p_bed_pa"));

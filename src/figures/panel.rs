@@ -159,11 +159,16 @@ fn round_speed(v: f64) -> f64 {
         .fold(p, f64::max)
 }
 
-/// Value range of a colour mode over the fluid particles of a frame.
-fn color_range(frame: &Frame, mode: ColorMode, opts: &DrawOptions) -> (f64, f64) {
+/// Value range of a colour mode over the fluid particles of a frame (2-D or 3-D), the speed
+/// scale's top at `reference_speed`.
+pub(crate) fn color_range<V: crate::space::Vector>(
+    frame: &Frame<V>,
+    mode: ColorMode,
+    reference_speed: f64,
+) -> (f64, f64) {
     match mode {
         ColorMode::Phase => (0.0, 1.0),
-        ColorMode::Speed => (0.0, opts.reference_speed.max(1e-6)),
+        ColorMode::Speed => (0.0, reference_speed.max(1e-6)),
         ColorMode::Concentration => (0.0, 1.0),
         ColorMode::Pressure => {
             let pmax = (0..frame.pos.len())
@@ -187,7 +192,7 @@ pub fn draw_panel(
     let [w, h] = view.size_px();
     let o = view.origin;
     scene.rect_under(o, [o[0] + w, o[1] + h], WHITE);
-    let (lo, hi) = color_range(frame, opts.color, opts);
+    let (lo, hi) = color_range(frame, opts.color, opts.reference_speed);
     draw_particles(scene, view, frame, opts, (lo, hi));
     let reference = round_speed(opts.reference_speed);
     // Arrow length: the reference speed spans two grid spacings.

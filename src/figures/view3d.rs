@@ -5,7 +5,7 @@
 //! colour mode's colours, as the 2-D panels show a slice). The offscreen figures and the
 //! window draw with the same [`draw_view3d`] into the same renderer's scenes.
 
-use super::panel::{ColorMode, color_bar};
+use super::panel::{ColorMode, color_bar, color_range};
 use crate::render::scene::{Anchor, BLACK, Rgba, Scene, viridis};
 use crate::solver::Kind;
 use crate::stream::Frame;
@@ -222,21 +222,6 @@ fn shown(frame: &Frame<DVec3>, opts: &View3dOptions, (lo, hi): (f64, f64)) -> Ve
     }
 }
 
-/// The value range of a colour mode (as the 2-D panels take it).
-fn color_range(frame: &Frame<DVec3>, opts: &View3dOptions) -> (f64, f64) {
-    match opts.color {
-        ColorMode::Phase | ColorMode::Concentration => (0.0, 1.0),
-        ColorMode::Speed => (0.0, opts.reference_speed.max(1e-6)),
-        ColorMode::Pressure => {
-            let pmax = (0..frame.pos.len())
-                .filter(|&i| frame.kind[i].is_fluid())
-                .map(|i| frame.pressure[i])
-                .fold(0.0, f64::max);
-            (0.0, pmax.max(1.0))
-        }
-    }
-}
-
 /// Draws `frame` through `camera` into the pixel rectangle at `origin` of `size`: the bed,
 /// the tank's edges, the particles the options show (far to near), the time, and a colour
 /// bar for a field.
@@ -283,7 +268,7 @@ pub fn draw_view3d(
         };
         scene.line_under(a, b, 1.2, EDGE);
     }
-    let range = color_range(frame, opts);
+    let range = color_range(frame, opts.color, opts.reference_speed);
     let mut sprites: Vec<([f32; 2], f64, Rgba)> = shown(frame, opts, range)
         .into_iter()
         .filter(|(i, _)| frame.pos[*i].y <= top)

@@ -253,12 +253,8 @@ pub struct ViewerApp {
     /// The slowest whole second of painting after the first (which holds the start-up).
     fps_slowest: Option<f64>,
     fps_seconds: u32,
-    screenshot_pending: bool,
-    /// The scripted exit's screenshot (--screenshot) has been asked for.
-    exit_screenshot_requested: bool,
-    saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
+    shots: Screenshots,
     recording: Option<PathBuf>,
-    closing: bool,
     first_paint: Option<Instant>,
     scene_cache: Option<(SceneKey, Arc<Scene>)>,
     /// The graphics adapter, backend and surface format, for the report.
@@ -316,11 +312,8 @@ impl ViewerApp {
             fps_mark: (Instant::now(), 0),
             fps_slowest: None,
             fps_seconds: 0,
-            screenshot_pending: false,
-            exit_screenshot_requested: false,
-            saved: Arc::default(),
+            shots: Screenshots::default(),
             recording: None,
-            closing: false,
             first_paint: None,
             adapter,
             scene_cache: None,
@@ -470,14 +463,7 @@ impl ViewerApp {
 
     /// Asks egui for a screenshot of the window; it is saved as PNG when it arrives.
     pub fn request_screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
-        let saved = self.saved.clone();
-        let repaint = ctx.clone();
-        self.screenshot_pending = true;
-        ctx.request_screenshot(move |image| {
-            let result = save_color_image(&image, &path).map(|_| path);
-            *saved.lock().unwrap() = Some(result.map_err(|e| format!("{e:#}")));
-            repaint.request_repaint();
-        });
+        self.shots.request(ctx, path);
     }
 
     fn top_bar(&mut self, ui: &mut egui::Ui) {
@@ -967,6 +953,75 @@ pub(crate) fn save_color_image(
         .with_context(|| format!("cannot write the screenshot {}", path.display()))
 }
 
+impl ViewOptions {
+    /// Whether a scripted run (`--exit-after-frames`, `--exit-at-end`) has come to its end
+    /// after `painted` frames.
+    fn scripted_end(&self, painted: u64, run_ended: bool) -> bool {
+        self.exit_after_frames.is_some_and(|n| painted >= n) || (self.exit_at_end && run_ended)
+    }
+}
+
+/// The window's screenshots and a scripted run's close (`--screenshot` first), for the 2-D
+/// and the 3-D window alike.
+#[derive(Default)]
+pub(crate) struct Screenshots {
+    saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
+    pending: bool,
+    /// The scripted close's screenshot has been asked for.
+    exit_requested: bool,
+    closing: bool,
+}
+
+impl Screenshots {
+    /// Saves the next painted frame to `path`.
+    pub(crate) fn request(&mut self, ctx: &egui::Context, path: PathBuf) {
+        let saved = self.saved.clone();
+        let repaint = ctx.clone();
+        self.pending = true;
+        ctx.request_screenshot(move |image| {
+            let result = save_color_image(&image, &path).map(|_| path);
+            *saved.lock().unwrap() = Some(result.map_err(|e| format!("{e:#}")));
+            repaint.request_repaint();
+        });
+    }
+
+    /// The last screenshot's outcome, once it is written.
+    pub(crate) fn take_saved(&mut self) -> Option<Result<PathBuf, String>> {
+        let result = self.saved.lock().unwrap().take();
+        if result.is_some() {
+            self.pending = false;
+        }
+        result
+    }
+
+    /// At a scripted run's end (`done`): the screenshot asked for, once it is written
+    /// `report`, then the window closes.
+    pub(crate) fn close_when(
+        &mut self,
+        ctx: &egui::Context,
+        done: bool,
+        screenshot: Option<&PathBuf>,
+        report: impl FnOnce(),
+    ) {
+        if !done {
+            return;
+        }
+        match (screenshot, self.pending) {
+            (Some(path), false) if !self.exit_requested => {
+                self.exit_requested = true;
+                self.request(ctx, path.clone());
+            }
+            (_, true) => {}
+            _ if !self.closing => {
+                self.closing = true;
+                report();
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            _ => {}
+        }
+    }
+}
+
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
@@ -1009,35 +1064,17 @@ impl eframe::App for ViewerApp {
                 self.fps_slowest = Some(self.fps_slowest.map_or(self.fps, |s| s.min(self.fps)));
             }
         }
-        if let Some(result) = self.saved.lock().unwrap().take() {
-            self.screenshot_pending = false;
+        if let Some(result) = self.shots.take_saved() {
             self.message = Some(match result {
                 Ok(p) => (false, format!("screenshot saved: {}", p.display())),
                 Err(e) => (true, e),
             });
         }
         let run_ended = self.session.feed.data.lock().unwrap().end.is_some();
-        if self
-            .opts
-            .exit_after_frames
-            .is_some_and(|n| self.painted_frames >= n)
-            || (self.opts.exit_at_end && run_ended)
-        {
-            match (&self.opts.screenshot, self.screenshot_pending) {
-                (Some(path), false) if !self.exit_screenshot_requested => {
-                    self.exit_screenshot_requested = true;
-                    let path = path.clone();
-                    self.request_screenshot(&ctx, path);
-                }
-                (_, true) => {}
-                _ if !self.closing => {
-                    self.closing = true;
-                    self.report();
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-                _ => {}
-            }
-        }
+        let done = self.opts.scripted_end(self.painted_frames, run_ended);
+        let mut shots = std::mem::take(&mut self.shots);
+        shots.close_when(&ctx, done, self.opts.screenshot.as_ref(), || self.report());
+        self.shots = shots;
         // Show new frames at the display's rate, but at most max_fps a second, so that a
         // window without vsync (a virtual display, a software renderer) leaves the solver
         // its processor.

@@ -8,8 +8,10 @@ use crate::analysis::EddySettings;
 use crate::analysis::{EddyTracker, TrackedEddy};
 use crate::rrd::{RrdOptions, RrdRecorder};
 use crate::scenario::Scenario;
-use crate::simulation::{RunControl, Simulation};
+use crate::scenario::Setup;
+use crate::simulation::{RunControl, Simulation, SolverThread};
 use crate::solver::StepStats;
+use crate::space::Vector;
 use crate::stream::{Consumer, Frame, PressureSample, RunEnd, RunHeader};
 use crate::wiring::{Attached, Wiring};
 use glam::DVec2;
@@ -313,8 +315,7 @@ pub struct Session {
     pub control: Arc<RunControl>,
     pub feed: Arc<Feed>,
     pub particles: usize,
-    solver: Option<crate::simulation::SolverThread>,
-    consumers: Option<Attached>,
+    run: SolverRun<DVec2>,
 }
 
 impl Session {
@@ -326,11 +327,39 @@ impl Session {
         let setup = scenario.setup();
         let particles = setup.state.particles.len();
         let feed = Arc::new(Feed::new(opts.history, repaint));
+        let run = SolverRun::start(setup, opts, Box::new(FeedConsumer(feed.clone())));
+        Session {
+            scenario,
+            control: run.control.clone(),
+            feed,
+            particles,
+            run,
+        }
+    }
+
+    /// Stops the solver and waits for it and the feed (a recording is finished).
+    pub fn shutdown(&mut self) -> anyhow::Result<()> {
+        self.run.shutdown()
+    }
+}
+
+/// The solver thread of a window, in 2-D or 3-D, steered by its [`RunControl`], with the
+/// window's one consumer of its stream; stopped and joined when dropped.
+pub struct SolverRun<V: Vector> {
+    pub control: Arc<RunControl>,
+    solver: Option<SolverThread<V>>,
+    consumers: Option<Attached>,
+}
+
+impl<V: Vector> SolverRun<V> {
+    /// Starts `setup` with the session's frame interval, end, threads, pause and pace,
+    /// feeding `window`.
+    pub fn start(setup: Setup<V>, opts: &SessionOptions, window: Box<dyn Consumer<V>>) -> Self {
         let control = Arc::new(RunControl::new());
         control.set_paused(opts.start_paused);
         control.set_realtime(opts.realtime);
-        let mut wiring = Wiring::new();
-        wiring.attach("window", Box::new(FeedConsumer(feed.clone())));
+        let mut wiring = Wiring::<V>::new();
+        wiring.attach("window", window);
         let (out, consumers) = wiring.finish();
         let mut sim = Simulation::new(setup);
         sim.output_interval = opts.frame_interval.min(sim.output_interval);
@@ -339,17 +368,14 @@ impl Session {
         }
         let threads = opts.threads.unwrap_or_else(default_solver_threads);
         let solver = sim.spawn_controlled(out, control.clone(), Some(threads));
-        Session {
-            scenario,
+        Self {
             control,
-            feed,
-            particles,
             solver: Some(solver),
             consumers: Some(consumers),
         }
     }
 
-    /// Stops the solver and waits for it and the feed (a recording is finished).
+    /// Stops the solver and waits for it and the window's consumer.
     pub fn shutdown(&mut self) -> anyhow::Result<()> {
         self.control.request_stop();
         if let Some(h) = self.solver.take() {
@@ -362,7 +388,7 @@ impl Session {
     }
 }
 
-impl Drop for Session {
+impl<V: Vector> Drop for SolverRun<V> {
     fn drop(&mut self) {
         let _ = self.shutdown();
     }

@@ -4,18 +4,16 @@
 //! orbit, scroll to zoom, a section plane to show, the colour modes of 2-D.
 
 use super::paint;
-use super::session::default_solver_threads;
-use super::{ViewOptions, save_color_image};
+use super::session::SolverRun;
+use super::{Screenshots, ViewOptions};
 use crate::figures::ColorMode;
 use crate::figures::view3d::{MAX_PITCH, OrbitCamera, View3dOptions, draw_view3d};
 use crate::render::scene::Scene;
 use crate::scenario::Scenario;
-use crate::simulation::{RunControl, Simulation, SolverThread};
+use crate::simulation::RunControl;
 use crate::stream::{Consumer, Frame, Outcome, RunEnd, RunHeader};
-use crate::wiring::{Attached, Wiring};
 use eframe::{egui, egui_wgpu};
 use glam::DVec3;
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// What the solver thread has sent the window.
@@ -65,8 +63,7 @@ pub struct Session3d {
     pub control: Arc<RunControl>,
     pub latest: Arc<Mutex<Latest3d>>,
     pub particles: usize,
-    solver: Option<SolverThread<DVec3>>,
-    consumers: Option<Attached>,
+    run: SolverRun<DVec3>,
 }
 
 impl Session3d {
@@ -78,51 +75,23 @@ impl Session3d {
         let setup = scenario.setup_in::<DVec3>();
         let particles = setup.state.particles.len();
         let latest = Arc::new(Mutex::new(Latest3d::default()));
-        let control = Arc::new(RunControl::new());
-        control.set_paused(opts.start_paused);
-        control.set_realtime(opts.realtime);
-        let mut wiring = Wiring::<DVec3>::new();
-        wiring.attach(
-            "window",
-            Box::new(LatestConsumer {
-                latest: latest.clone(),
-                repaint,
-            }),
-        );
-        let (out, consumers) = wiring.finish();
-        let mut sim = Simulation::new(setup);
-        sim.output_interval = opts.frame_interval.min(sim.output_interval);
-        if let Some(t) = opts.until {
-            sim.end_time = t;
-        }
-        let threads = opts.threads.unwrap_or_else(default_solver_threads);
-        let solver = sim.spawn_controlled(out, control.clone(), Some(threads));
+        let window = LatestConsumer {
+            latest: latest.clone(),
+            repaint,
+        };
+        let run = SolverRun::start(setup, opts, Box::new(window));
         Self {
             scenario,
-            control,
+            control: run.control.clone(),
             latest,
             particles,
-            solver: Some(solver),
-            consumers: Some(consumers),
+            run,
         }
     }
 
     /// Stops the solver and waits for it and the window's consumer.
     pub fn shutdown(&mut self) -> anyhow::Result<()> {
-        self.control.request_stop();
-        if let Some(h) = self.solver.take() {
-            let _ = h.join();
-        }
-        if let Some(c) = self.consumers.take() {
-            c.join()?;
-        }
-        Ok(())
-    }
-}
-
-impl Drop for Session3d {
-    fn drop(&mut self) {
-        let _ = self.shutdown();
+        self.run.shutdown()
     }
 }
 
@@ -140,10 +109,7 @@ pub struct Viewer3dApp {
     d0: f64,
     painted_frames: u64,
     scene_cache: Option<(SceneKey, Arc<Scene>)>,
-    saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
-    screenshot_pending: bool,
-    exit_screenshot_requested: bool,
-    closing: bool,
+    shots: Screenshots,
 }
 
 /// What the 3-D view's scene depends on.
@@ -193,10 +159,7 @@ impl Viewer3dApp {
             d0,
             painted_frames: 0,
             scene_cache: None,
-            saved: Arc::default(),
-            screenshot_pending: false,
-            exit_screenshot_requested: false,
-            closing: false,
+            shots: Screenshots::default(),
         })
     }
 
@@ -337,17 +300,6 @@ impl Viewer3dApp {
             paint::SceneCallback { scene },
         ));
     }
-
-    fn request_screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
-        let saved = self.saved.clone();
-        let repaint = ctx.clone();
-        self.screenshot_pending = true;
-        ctx.request_screenshot(move |image| {
-            let result = save_color_image(&image, &path).map(|_| path);
-            *saved.lock().unwrap() = Some(result.map_err(|e| format!("{e:#}")));
-            repaint.request_repaint();
-        });
-    }
 }
 
 fn fitted(tank: DVec3, size: [f32; 2]) -> OrbitCamera {
@@ -373,39 +325,19 @@ impl eframe::App for Viewer3dApp {
             self.particle_view(ui);
         });
         self.painted_frames += 1;
-        if let Some(result) = self.saved.lock().unwrap().take() {
-            self.screenshot_pending = false;
-            if let Err(e) = result {
-                eprintln!("{e}");
-            }
+        if let Some(Err(e)) = self.shots.take_saved() {
+            eprintln!("{e}");
         }
         let run_ended = self.session.latest.lock().unwrap().end.is_some();
-        if self
-            .opts
-            .exit_after_frames
-            .is_some_and(|n| self.painted_frames >= n)
-            || (self.opts.exit_at_end && run_ended)
-        {
-            match (&self.opts.screenshot, self.screenshot_pending) {
-                (Some(path), false) if !self.exit_screenshot_requested => {
-                    self.exit_screenshot_requested = true;
-                    let path = path.clone();
-                    self.request_screenshot(&ctx, path);
-                }
-                (_, true) => {}
-                _ if !self.closing => {
-                    self.closing = true;
-                    let l = self.session.latest.lock().unwrap();
-                    let (t, step) = l.frame.as_ref().map_or((0.0, 0), |f| (f.time, f.step));
-                    println!(
-                        "window: {} frames; solver: {step} steps to t = {t:.3} s (3-D)",
-                        self.painted_frames
-                    );
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-                _ => {}
-            }
-        }
+        let done = self.opts.scripted_end(self.painted_frames, run_ended);
+        let latest = self.session.latest.clone();
+        let painted = self.painted_frames;
+        self.shots
+            .close_when(&ctx, done, self.opts.screenshot.as_ref(), || {
+                let l = latest.lock().unwrap();
+                let (t, step) = l.frame.as_ref().map_or((0.0, 0), |f| (f.time, f.step));
+                println!("window: {painted} frames; solver: {step} steps to t = {t:.3} s (3-D)");
+            });
         let scripted = self.opts.exit_after_frames.is_some() || self.opts.exit_at_end;
         if !self.session.control.is_paused() || scripted {
             let period = std::time::Duration::from_secs_f64(1.0 / self.opts.max_fps.max(1.0));

@@ -4,7 +4,7 @@
 //! ([`super::Engineering`], [`super::BottomSurge`]) read a profile along x; a dump in 3-D
 //! spreads over the bed in every direction, so these read the plane of the bed.
 
-use super::deposit::deposit;
+use super::deposit::{deposit, spread_of};
 use super::lock_fronts::outermost;
 use crate::solver::Kind;
 use crate::stream::{Frame, RunHeader};
@@ -115,20 +115,13 @@ pub fn bed_area_state(f: &Frame<DVec3>, d0: f64, tank: DVec3) -> BedAreaState {
     }
     let solids = f.kind.iter().filter(|&&k| k == Kind::Solid).count();
     let deposited = xs.len();
-    let stats = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        let q = |q: f64| v[((q * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
-        let m = v.iter().sum::<f64>() / v.len() as f64;
-        let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64;
-        ([q(0.05), q(0.95)], m, var.sqrt())
-    };
-    let (footprint_x, footprint_z, centroid, spread) = if deposited == 0 {
-        (None, None, None, None)
-    } else {
-        let (fx, mx, sx) = stats(&mut xs);
-        let (fz, mz, sz) = stats(&mut zs);
-        (Some(fx), Some(fz), Some([mx, mz]), Some([sx, sz]))
-    };
+    let (footprint_x, footprint_z, centroid, spread) =
+        match (spread_of(&mut xs), spread_of(&mut zs)) {
+            (Some((fx, mx, sx)), Some((fz, mz, sz))) => {
+                (Some(fx), Some(fz), Some([mx, mz]), Some([sx, sz]))
+            }
+            _ => (None, None, None, None),
+        };
     let liquid: Vec<f64> = (0..f.pos.len())
         .filter(|&i| f.kind[i] == Kind::Liquid)
         .map(|i| f.concentration[i])

@@ -88,6 +88,20 @@ pub struct DepositState {
     pub water_concentration: f64,
 }
 
+/// The 5–95 % range (nearest-rank quantiles), the mean and the standard deviation of the
+/// deposited solids' coordinates `v` (sorted in place); `None` for none.
+pub(crate) fn spread_of(v: &mut [f64]) -> Option<([f64; 2], f64, f64)> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let q = |q: f64| v[((q * (n - 1) as f64).round() as usize).min(n - 1)];
+    let m = v.iter().sum::<f64>() / n as f64;
+    let var = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n as f64;
+    Some(([q(0.05), q(0.95)], m, var.sqrt()))
+}
+
 /// The bins of the thickness profile: one per d0 of the bed's width.
 pub(crate) fn bed_bins(width: f64, d0: f64) -> usize {
     (width / d0).round().max(1.0) as usize
@@ -108,19 +122,10 @@ pub fn deposit_state(frame: &Frame, d0: f64, width: f64) -> DepositState {
             xs.push(x);
         }
     }
-    xs.sort_by(f64::total_cmp);
     let solids = frame.kind.iter().filter(|&&k| k == Kind::Solid).count();
-    let quantile = |q: f64| xs[((q * (xs.len() - 1) as f64).round() as usize).min(xs.len() - 1)];
-    let (footprint, centroid, spread) = if xs.is_empty() {
-        (None, None, None)
-    } else {
-        let m = xs.iter().sum::<f64>() / xs.len() as f64;
-        let var = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / xs.len() as f64;
-        (
-            Some([quantile(0.05), quantile(0.95)]),
-            Some(m),
-            Some(var.sqrt()),
-        )
+    let (footprint, centroid, spread) = match spread_of(&mut xs) {
+        Some((range, m, sd)) => (Some(range), Some(m), Some(sd)),
+        None => (None, None, None),
     };
     let liquid: Vec<f64> = (0..frame.pos.len())
         .filter(|&i| frame.kind[i] == Kind::Liquid)
