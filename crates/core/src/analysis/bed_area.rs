@@ -4,7 +4,7 @@
 //! ([`super::Engineering`], [`super::BottomSurge`]) read a profile along x; a dump in 3-D
 //! spreads over the bed in every direction, so these read the plane of the bed.
 
-use super::deposit::{deposit, spread_of};
+use super::deposit::{deposit, spread_of, suspended_fraction, water_concentration};
 use super::lock_fronts::outermost;
 use crate::solver::Kind;
 use crate::stream::{Frame, RunHeader};
@@ -122,10 +122,6 @@ pub fn bed_area_state(f: &Frame<DVec3>, d0: f64, tank: DVec3) -> BedAreaState {
             }
             _ => (None, None, None, None),
         };
-    let liquid: Vec<f64> = (0..f.pos.len())
-        .filter(|&i| f.kind[i] == Kind::Liquid)
-        .map(|i| f.concentration[i])
-        .collect();
     BedAreaState {
         time: f.time,
         map,
@@ -134,12 +130,8 @@ pub fn bed_area_state(f: &Frame<DVec3>, d0: f64, tank: DVec3) -> BedAreaState {
         centroid,
         spread,
         solids,
-        suspended_fraction: if solids == 0 {
-            0.0
-        } else {
-            1.0 - deposited as f64 / solids as f64
-        },
-        water_concentration: liquid.iter().sum::<f64>() / liquid.len().max(1) as f64,
+        suspended_fraction: suspended_fraction(solids, deposited),
+        water_concentration: water_concentration(f),
         reach: surge_reach(f, d0, tank),
         run_up: run_up(f, d0, tank),
     }

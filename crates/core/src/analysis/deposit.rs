@@ -127,10 +127,6 @@ pub fn deposit_state(frame: &Frame, d0: f64, width: f64) -> DepositState {
         Some((range, m, sd)) => (Some(range), Some(m), Some(sd)),
         None => (None, None, None),
     };
-    let liquid: Vec<f64> = (0..frame.pos.len())
-        .filter(|&i| frame.kind[i] == Kind::Liquid)
-        .map(|i| frame.concentration[i])
-        .collect();
     DepositState {
         time: frame.time,
         thickness,
@@ -138,11 +134,28 @@ pub fn deposit_state(frame: &Frame, d0: f64, width: f64) -> DepositState {
         centroid,
         spread,
         solids,
-        suspended_fraction: if solids == 0 {
-            0.0
-        } else {
-            1.0 - xs.len() as f64 / solids as f64
-        },
-        water_concentration: liquid.iter().sum::<f64>() / liquid.len().max(1) as f64,
+        suspended_fraction: suspended_fraction(solids, xs.len()),
+        water_concentration: water_concentration(frame),
     }
+}
+
+/// The fraction of `solids` not among the `deposited`.
+pub(crate) fn suspended_fraction(solids: usize, deposited: usize) -> f64 {
+    if solids == 0 {
+        0.0
+    } else {
+        1.0 - deposited as f64 / solids as f64
+    }
+}
+
+/// The water's turbidity: the mean solid concentration c of eq. (22) over the liquid
+/// particles (0 without any).
+pub(crate) fn water_concentration<V: Vector>(frame: &Frame<V>) -> f64 {
+    use crate::solver::Kind;
+    let (sum, n) = (0..frame.pos.len())
+        .filter(|&i| frame.kind[i] == Kind::Liquid)
+        .fold((0.0, 0usize), |(s, n), i| {
+            (s + frame.concentration[i], n + 1)
+        });
+    sum / n.max(1) as f64
 }
