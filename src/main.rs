@@ -194,6 +194,11 @@ struct ValidateArgs {
     /// Run only these cases (repeat it); default: all.
     #[arg(long = "case", value_name = "ID")]
     cases: Vec<String>,
+    /// Re-run the --case cases into the report already in --out (made with the same
+    /// --quick, --scheme and --set) and keep its other cases' results, so that one case of
+    /// a long full run can be run again alone.
+    #[arg(long)]
+    update: bool,
     /// Cases run at a time (default 1); the cores are shared between them.
     #[arg(long, value_name = "N", default_value_t = 1)]
     jobs: usize,
@@ -532,6 +537,7 @@ fn validate(args: ValidateArgs) -> anyhow::Result<()> {
             threads,
         },
         only: args.cases,
+        update: args.update,
         jobs: args.jobs,
         out: args.out.clone(),
         quiet: args.quiet,

@@ -8,7 +8,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plotters::prelude::*;
 use sediment_mps_core::validation::{self, Case, CaseResult, Mode, Options, Status, Style, trim};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -18,6 +18,8 @@ pub struct ValidateOptions {
     pub cases: Options,
     /// Only these case ids (all when empty).
     pub only: Vec<String>,
+    /// Merge them into the report already in `out` ([`Report::updated`]).
+    pub update: bool,
     /// Cases run at once, each on `cases.threads` solver threads.
     pub jobs: usize,
     pub out: PathBuf,
@@ -25,7 +27,7 @@ pub struct ValidateOptions {
 }
 
 /// `validation.json`.
-#[derive(Serialize)]
+#[derive(Serialize, Deserialize)]
 pub struct Report {
     pub mode: Mode,
     pub scheme: Option<String>,
@@ -36,6 +38,48 @@ pub struct Report {
     /// Cases that failed or did not run (known gaps are not counted).
     pub failures: usize,
     pub cases: Vec<CaseResult>,
+    /// The cases the last `--update` re-ran into this report (the others are its earlier
+    /// run's); `wall_seconds` is then the sum of both.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub updated: Vec<String>,
+}
+
+impl Report {
+    /// The report `validate` wrote into `out`, to update: it must exist and have been made
+    /// with the same mode, scheme and `--set` fields.
+    fn earlier(out: &Path, opts: &Options, sets: &[String]) -> anyhow::Result<Report> {
+        let path = out.join("validation.json");
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "--update: cannot read {}: run `validate` into {} first",
+                path.display(),
+                out.display()
+            )
+        })?;
+        let report: Report = serde_json::from_str(&text)
+            .with_context(|| format!("--update: {} is not a validate report", path.display()))?;
+        let mode = |m: Mode| match m {
+            Mode::Quick => "--quick",
+            Mode::Full => "the full run",
+        };
+        anyhow::ensure!(
+            report.mode == opts.mode,
+            "--update: {} was made by {}, this is {}",
+            path.display(),
+            mode(report.mode),
+            mode(opts.mode)
+        );
+        anyhow::ensure!(
+            report.scheme == opts.scheme && report.sets == sets,
+            "--update: {} was made with scheme {:?} and --set {:?}, this run has {:?} and {:?}",
+            path.display(),
+            report.scheme,
+            report.sets,
+            opts.scheme,
+            sets
+        );
+        Ok(report)
+    }
 }
 
 /// The cases selected by `--case`, in the registry's order; an unknown id is an error
@@ -61,6 +105,21 @@ pub fn validate(opts: &ValidateOptions) -> anyhow::Result<Report> {
     opts.cases
         .scenario_text(sediment_mps_core::scenario::DEFAULT)
         .context("validate")?;
+    let sets: Vec<String> = opts
+        .cases
+        .sets
+        .iter()
+        .map(|(f, v)| format!("{f}={v}"))
+        .collect();
+    let earlier = if opts.update {
+        anyhow::ensure!(
+            !opts.only.is_empty(),
+            "--update re-runs the cases named by --case: name at least one"
+        );
+        Some(Report::earlier(&opts.out, &opts.cases, &sets)?)
+    } else {
+        None
+    };
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("cannot create {}", opts.out.display()))?;
     let started = Instant::now();
@@ -120,7 +179,29 @@ pub fn validate(opts: &ValidateOptions) -> anyhow::Result<Report> {
     bar.finish_and_clear();
     let mut results = results.into_inner().unwrap();
     results.sort_by_key(|(k, _)| *k);
-    let cases: Vec<CaseResult> = results.into_iter().map(|(_, r)| r).collect();
+    let mut cases: Vec<CaseResult> = results.into_iter().map(|(_, r)| r).collect();
+    let mut wall_seconds = started.elapsed().as_secs_f64();
+    let mut updated = Vec::new();
+    let (mut jobs, mut threads_per_case) = (opts.jobs, opts.cases.threads);
+    if let Some(earlier) = earlier {
+        // The header tells how most of the cases ran: the earlier run's way.
+        (jobs, threads_per_case) = (earlier.jobs, earlier.threads_per_case);
+        // The registry's order: each case's new result where it was re-run, else its
+        // earlier one.
+        updated = cases.iter().map(|c| c.id.clone()).collect();
+        let mut merged = Vec::new();
+        for id in validation::case_ids() {
+            let new = cases
+                .iter()
+                .position(|c| c.id == id)
+                .map(|k| cases.remove(k));
+            if let Some(c) = new.or_else(|| earlier.cases.iter().find(|c| c.id == id).cloned()) {
+                merged.push(c);
+            }
+        }
+        cases = merged;
+        wall_seconds += earlier.wall_seconds;
+    }
     let failures = cases
         .iter()
         .filter(|c| matches!(c.status, Status::Fail | Status::Error))
@@ -128,17 +209,13 @@ pub fn validate(opts: &ValidateOptions) -> anyhow::Result<Report> {
     let report = Report {
         mode: opts.cases.mode,
         scheme: opts.cases.scheme.clone(),
-        sets: opts
-            .cases
-            .sets
-            .iter()
-            .map(|(f, v)| format!("{f}={v}"))
-            .collect(),
-        threads_per_case: opts.cases.threads,
-        jobs: opts.jobs,
-        wall_seconds: started.elapsed().as_secs_f64(),
+        sets,
+        threads_per_case,
+        jobs,
+        wall_seconds,
         failures,
         cases,
+        updated,
     };
     write_report(&opts.out, &report)?;
     Ok(report)
@@ -239,6 +316,17 @@ fn markdown(report: &Report) -> String {
             .map(|x| format!(" --set {x}"))
             .collect::<String>(),
     );
+    if !report.updated.is_empty() {
+        s += &format!(
+            "Updated: {} re-run by `validate --update --case …`, the other cases from the earlier run into this folder; the wall time is both runs'.\n\n",
+            report
+                .updated
+                .iter()
+                .map(|id| format!("`{id}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let gaps = report
         .cases
         .iter()

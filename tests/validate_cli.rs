@@ -169,3 +169,83 @@ fn the_readme_shows_the_committed_full_validation_table() {
         "the committed run has every case"
     );
 }
+
+/// `--update` re-runs the named cases into an earlier report and keeps the others' results
+/// as they were; it refuses a folder without a report and a report of the other mode.
+#[test]
+fn update_reruns_the_named_cases_and_keeps_the_others() {
+    let out = temp("validate-update");
+    let validate = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+            .args(["validate", "--quick", "--quiet", "--out"])
+            .arg(&out)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let report = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("validation.json")).unwrap())
+            .unwrap()
+    };
+    let missing = validate(&["--update", "--case", "paper-case"]);
+    assert!(!missing.status.success());
+    assert!(
+        String::from_utf8_lossy(&missing.stderr).contains("validation.json"),
+        "{}",
+        String::from_utf8_lossy(&missing.stderr)
+    );
+    let first = validate(&["--case", "dam-break-martin-moyce", "--case", "paper-case"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let before = report();
+    let second = validate(&["--update", "--case", "dam-break-martin-moyce"]);
+    assert!(
+        second.status.success(),
+        "{}",
+        String::from_utf8_lossy(&second.stderr)
+    );
+    let after = report();
+    let ids = |r: &serde_json::Value| -> Vec<String> {
+        r["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["id"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(ids(&after), ["dam-break-martin-moyce", "paper-case"]);
+    assert_eq!(
+        after["updated"],
+        serde_json::json!(["dam-break-martin-moyce"])
+    );
+    // The case not re-run is the earlier run's, to its wall time.
+    assert_eq!(after["cases"][1], before["cases"][1]);
+    assert_ne!(
+        after["cases"][0]["wall_seconds"],
+        before["cases"][0]["wall_seconds"]
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("Updated: `dam-break-martin-moyce` re-run"),
+        "{md}"
+    );
+    // A full run does not update a quick report.
+    let full = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
+        .args([
+            "validate",
+            "--quiet",
+            "--update",
+            "--case",
+            "paper-case",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!full.status.success());
+    let err = String::from_utf8_lossy(&full.stderr);
+    assert!(err.contains("--quick") && err.contains("full run"), "{err}");
+}

@@ -12,11 +12,11 @@ pub mod cases;
 pub mod reference;
 
 use crate::scenario::{Scenario, ScenarioError, scheme};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Which version of the cases runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Mode {
     /// Coarse or short versions: the regression bounds the tests run.
@@ -80,7 +80,7 @@ impl Options {
 }
 
 /// How a measured value is judged against its reference.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 #[serde(tag = "kind", content = "value", rename_all = "kebab-case")]
 pub enum Tolerance {
     /// |measured / reference − 1| ≤ the fraction.
@@ -199,7 +199,7 @@ impl Criterion {
 }
 
 /// The verdict on one reading or one case.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Status {
     Pass,
@@ -226,22 +226,24 @@ impl Status {
 }
 
 /// One measured quantity against its reference.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Reading {
     pub quantity: String,
     pub unit: String,
+    #[serde(deserialize_with = "nan_as_null::number")]
     pub reference: f64,
     pub reference_source: String,
     pub tolerance: Tolerance,
     pub tolerance_text: String,
     pub tolerance_source: String,
+    #[serde(deserialize_with = "nan_as_null::number")]
     pub measured: f64,
     pub status: Status,
     pub known_gap: Option<String>,
 }
 
 /// How a line of a plot is drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Style {
     /// The model, a line.
@@ -253,11 +255,30 @@ pub enum Style {
 }
 
 /// One line of a plot.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Line {
     pub label: String,
     pub style: Style,
+    #[serde(deserialize_with = "nan_as_null::points")]
     pub points: Vec<(f64, f64)>,
+}
+
+/// Reading back what `validation.json` wrote: JSON has no NaN, and serde_json writes a NaN
+/// (a reading that could not be made, a plot's gap) as `null`, so `null` reads as NaN.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer};
+
+    pub fn number<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    pub fn points<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(f64, f64)>, D::Error> {
+        let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        Ok(Vec::<(Option<f64>, Option<f64>)>::deserialize(d)?
+            .into_iter()
+            .map(|(x, y)| (nan(x), nan(y)))
+            .collect())
+    }
 }
 
 impl Line {
@@ -271,7 +292,7 @@ impl Line {
 }
 
 /// The data of a case's plot: the model against its reference.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Plot {
     pub title: String,
     pub x_label: String,
@@ -300,7 +321,7 @@ pub struct Case {
 }
 
 /// A case's result, as `validation.json` holds it.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CaseResult {
     pub id: String,
     pub title: String,

@@ -7,10 +7,9 @@
 //! (the arrivals, the impact and the reservoir's first fall), the same resolution.
 
 use crate::solver::Kind;
-use crate::stream::Frame;
+use crate::stream::{Frame, Outcome};
 use crate::validation::{
-    Case, CaseOutput, Criterion, Line, Options, Plot, Reference, Tolerance, completed, reference,
-    trim,
+    Case, CaseOutput, Criterion, Line, Options, Plot, Reference, Tolerance, reference, trim,
 };
 use glam::DVec3;
 
@@ -35,6 +34,25 @@ const HEIGHT_SOURCE: &str =
     "1 d0 (4 cm): a height read from particles is the top of a particle, so it is quantised by d0";
 const ARRIVAL_SOURCE: &str =
     "issue 2's dam-break tolerance (10 %), here on the time the front takes to get there";
+
+/// The run reaches its end: the quick run's 0.5 s ...
+pub const QUICK_RUN_END: Criterion = Criterion {
+    quantity: "the run reaches its end time without a blow-up",
+    unit: "s",
+    tolerance: Tolerance::AtLeast(0.5),
+    tolerance_source: "the quick run's end time",
+    known_gap: None,
+};
+
+/// ... and the full run's 2 s, which it does not at d0 = 4 cm: the heights and arrivals
+/// are then read over the frames it made.
+pub const FULL_RUN_END: Criterion = Criterion {
+    quantity: "the run reaches its end time without a blow-up",
+    unit: "s",
+    tolerance: Tolerance::AtLeast(2.0),
+    tolerance_source: "the full run's end time",
+    known_gap: Some("docs/three-d.md#kleefsmans-box"),
+};
 
 pub const H4_MEAN: Criterion = Criterion {
     quantity: "water height H4 (in the reservoir), mean |H − H_exp| over the frames",
@@ -153,7 +171,18 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
         .ok_or_else(|| anyhow::anyhow!("{}: no pressure probe `P1`", CASE.scenario))?;
     let run =
         crate::simulation::Simulation::new(sc.setup_in::<DVec3>()).run_collecting(opts.threads);
-    completed(&run, CASE.scenario)?;
+    // A blow-up is a result here (the full run's known gap): the frames and steps before it
+    // are compared, and the time it stopped is judged.
+    let failure = match &run.end.outcome {
+        Outcome::Completed => None,
+        Outcome::Failed { error, .. } => Some(error.clone()),
+        Outcome::Stopped { reason } => anyhow::bail!(
+            "{}: the run stopped at t = {:.4} s: {reason}",
+            CASE.scenario,
+            run.end.time
+        ),
+    };
+    let reached = run.end.time;
     let heights = |at: [f64; 2]| -> Vec<(f64, f64)> {
         run.frames
             .iter()
@@ -191,6 +220,10 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
     let h2_mean = mean_difference(&h2, &h2_exp, h2_arrival_exp.min(h2_arrival));
     Ok(CaseOutput {
         readings: vec![
+            opts.pick(QUICK_RUN_END, FULL_RUN_END).check(
+                Reference::new(end, "the scenario's end time, as the case sets it"),
+                reached,
+            ),
             H4_MEAN.check(Reference::new(0.0, format!("{source}: H4")), h4_mean),
             H2_ARRIVAL.check(
                 Reference::new(h2_arrival_exp, format!("{source}: the first sample with H2 ≥ 2 cm")),
@@ -218,6 +251,12 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
             ],
         }),
         notes: vec![
+            match &failure {
+                None => format!("the run reached t = {} s", trim(reached)),
+                Some(e) => format!(
+                    "the run blew up at t = {reached:.3} s ({e}); the heights and arrivals are read over its frames before that"
+                ),
+            },
             format!(
                 "3-D, d0 = {} m ({} particles), to t = {} s; {} frames, {} steps",
                 trim(d0),
