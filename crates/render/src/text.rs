@@ -13,7 +13,7 @@ const BASE: f32 = 48.0;
 const ATLAS_W: u32 = 1024;
 const ATLAS_H: u32 = 512;
 /// Characters beyond ASCII that labels use.
-const EXTRA: &str = "′−–·°²³ρΔμ";
+const EXTRA: &str = "′−–—…’·°²³ρΔμ";
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -46,7 +46,13 @@ impl GlyphAtlas {
         let mut pixels = vec![0u8; (ATLAS_W * ATLAS_H) as usize];
         let mut glyphs = HashMap::new();
         let (mut x, mut y, mut row_h) = (1u32, 1u32, 0u32);
-        for c in (32u8..127).map(char::from).chain(EXTRA.chars()) {
+        // ASCII, Latin-1's letters and signs (names such as Fredsøe, ×), and the extra.
+        let latin1 = (0xA1u32..=0xFF).filter_map(char::from_u32);
+        for c in (32u8..127)
+            .map(char::from)
+            .chain(latin1)
+            .chain(EXTRA.chars())
+        {
             let id = font.glyph_id(c);
             let advance = scaled.h_advance(id);
             let glyph = id.with_scale_and_position(BASE, ab_glyph::point(0.0, 0.0));
