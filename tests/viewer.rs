@@ -5,15 +5,19 @@
 
 mod common;
 
+#[path = "common/harness.rs"]
+mod harness;
+
 use common::rerun_verify;
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use harness::{pause_holds_and_play_resumes, step_until};
 use sediment_mps::figures::ColorMode;
 use sediment_mps::scenario::Scenario;
 use sediment_mps::viewer::session::SessionOptions;
 use sediment_mps::viewer::{PRESSURE_PLOT_LABEL, ViewOptions, ViewerApp};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn harness(scenario: &str, paused: bool) -> Harness<'static, ViewerApp> {
     let (sc, _) = Scenario::load(scenario).expect("built-in scenario");
@@ -37,20 +41,6 @@ fn harness_for(scenario: &str, sc: Scenario, paused: bool) -> Harness<'static, V
         .with_size(egui::vec2(1280.0, 720.0))
         .wgpu()
         .build_eframe(move |cc| ViewerApp::new(cc, opts, sc).expect("viewer starts"))
-}
-
-/// Steps the UI until `done` holds (the solver runs on its own thread), at most 60 s.
-fn step_until(h: &mut Harness<'static, ViewerApp>, what: &str, done: impl Fn(&ViewerApp) -> bool) {
-    let start = Instant::now();
-    while !done(h.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "timed out waiting for {what}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-        h.step();
-    }
-    h.step();
 }
 
 fn newest_step(app: &ViewerApp) -> Option<u64> {
@@ -120,23 +110,13 @@ fn snapshot_of_the_paper_case_at_the_opening() {
 #[test]
 fn pause_stops_the_solver_and_play_resumes_it() {
     let mut h = harness("dam-break", false);
-    step_until(&mut h, "frames while running", |a| {
-        newest_step(a).unwrap_or(0) > 0
-    });
-    h.get_by_label("Pause").click();
-    h.step();
-    assert!(h.state().session.control.is_paused());
-    // The step in flight may still publish a frame; after that nothing comes.
-    std::thread::sleep(Duration::from_millis(500));
-    h.step();
-    let frozen = newest_step(h.state());
-    std::thread::sleep(Duration::from_millis(700));
-    h.step();
-    assert_eq!(newest_step(h.state()), frozen, "frames came while paused");
-    h.get_by_label("Play").click();
-    h.step();
-    assert!(!h.state().session.control.is_paused());
-    step_until(&mut h, "frames after play", |a| newest_step(a) > frozen);
+    pause_holds_and_play_resumes(
+        &mut h,
+        |a: &ViewerApp| &*a.session.control,
+        newest_step,
+        Duration::from_millis(500),
+        Duration::from_millis(700),
+    );
 }
 
 #[test]

@@ -3,15 +3,19 @@
 //! and the interactions: drag to orbit, scroll to zoom, the section plane, the colour mode,
 //! pause and play.
 
+#[path = "common/harness.rs"]
+mod harness;
+
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use harness::{pause_holds_and_play_resumes, step_until};
 use sediment_mps::figures::ColorMode;
 use sediment_mps::scenario::Scenario;
 use sediment_mps::viewer::ViewOptions;
 use sediment_mps::viewer::session::SessionOptions;
 use sediment_mps::viewer::view3d::Viewer3dApp;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 fn harness(scenario: &str, paused: bool) -> Harness<'static, Viewer3dApp> {
     let (sc, _) = Scenario::load(scenario).expect("built-in scenario");
@@ -39,24 +43,6 @@ fn newest_step(app: &Viewer3dApp) -> Option<u64> {
         .frame
         .as_ref()
         .map(|f| f.step)
-}
-
-/// Steps the UI until `done` holds (the solver runs on its own thread), at most 60 s.
-fn step_until(
-    h: &mut Harness<'static, Viewer3dApp>,
-    what: &str,
-    done: impl Fn(&Viewer3dApp) -> bool,
-) {
-    let start = Instant::now();
-    while !done(h.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "timed out waiting for {what}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-        h.step();
-    }
-    h.step();
 }
 
 #[test]
@@ -161,19 +147,11 @@ fn the_section_plane_and_colour_mode_follow_the_side_panel() {
 #[test]
 fn pause_stops_the_3d_solver_and_play_resumes_it() {
     let mut h = harness("hydrostatic-3d", false);
-    step_until(&mut h, "frames while running", |a| {
-        newest_step(a).unwrap_or(0) > 0
-    });
-    h.get_by_label("Pause").click();
-    h.step();
-    assert!(h.state().session.control.is_paused());
-    std::thread::sleep(Duration::from_millis(800));
-    h.step();
-    let frozen = newest_step(h.state());
-    std::thread::sleep(Duration::from_millis(800));
-    h.step();
-    assert_eq!(newest_step(h.state()), frozen, "frames came while paused");
-    h.get_by_label("Play").click();
-    h.step();
-    step_until(&mut h, "frames after play", |a| newest_step(a) > frozen);
+    pause_holds_and_play_resumes(
+        &mut h,
+        |a: &Viewer3dApp| &*a.session.control,
+        newest_step,
+        Duration::from_millis(800),
+        Duration::from_millis(800),
+    );
 }

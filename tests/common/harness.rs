@@ -1,0 +1,49 @@
+//! What the two window tests (tests/viewer.rs, tests/viewer3d.rs) do alike with an
+//! egui_kittest harness: step until the solver thread has done something, and pause and
+//! play it.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use sediment_mps::simulation::RunControl;
+use std::time::{Duration, Instant};
+
+/// Steps the UI until `done` holds (the solver runs on its own thread), at most 60 s.
+pub fn step_until<A>(h: &mut Harness<'static, A>, what: &str, done: impl Fn(&A) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.step();
+    }
+    h.step();
+}
+
+/// With frames coming: *Pause* pauses the solver and no frame comes after the one in
+/// flight (waited for `settle`, then checked over `hold`); *Play* resumes it and frames
+/// come again. `control` and `newest` read the app's run control and newest frame's step.
+pub fn pause_holds_and_play_resumes<A>(
+    h: &mut Harness<'static, A>,
+    control: impl Fn(&A) -> &RunControl,
+    newest: impl Fn(&A) -> Option<u64>,
+    settle: Duration,
+    hold: Duration,
+) {
+    step_until(h, "frames while running", |a| newest(a).unwrap_or(0) > 0);
+    h.get_by_label("Pause").click();
+    h.step();
+    assert!(control(h.state()).is_paused());
+    // The step in flight may still publish a frame; after that nothing comes.
+    std::thread::sleep(settle);
+    h.step();
+    let frozen = newest(h.state());
+    std::thread::sleep(hold);
+    h.step();
+    assert_eq!(newest(h.state()), frozen, "frames came while paused");
+    h.get_by_label("Play").click();
+    h.step();
+    assert!(!control(h.state()).is_paused());
+    step_until(h, "frames after play", |a| newest(a) > frozen);
+}
