@@ -77,22 +77,20 @@ fn start_xvfb() -> (Option<Xvfb>, String) {
     panic!("no free X display number in 90..120");
 }
 
-#[test]
-fn view_opens_a_window_that_shows_the_particles() {
+/// Runs `sediment-mps view ARGS --screenshot … --out …` on a virtual display (one window
+/// test at a time), waits at most 180 s for the window to close itself, checks that it
+/// exited cleanly, and returns its standard output and the screenshot.
+fn view_with_screenshot(name: &str, args: &[&str]) -> (String, image::RgbaImage) {
     let _one = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let (_xvfb, display) = start_xvfb();
-    let dir = std::env::temp_dir().join(format!("sediment-window-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("sediment-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let shot: PathBuf = dir.join("window.png");
+    let shot: PathBuf = dir.join(format!("{name}.png"));
     let _ = std::fs::remove_file(&shot);
     let mut child = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-        .args([
-            "view",
-            "dam-break",
-            "--exit-after-frames",
-            "60",
-            "--screenshot",
-        ])
+        .arg("view")
+        .args(args)
+        .arg("--screenshot")
         .arg(&shot)
         .arg("--out")
         .arg(&dir)
@@ -114,19 +112,25 @@ fn view_opens_a_window_that_shows_the_particles() {
         std::thread::sleep(Duration::from_millis(100));
     };
     let out = child.wait_with_output().unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         status.success(),
         "view failed: {status}\nstdout: {stdout}\nstderr: {stderr}"
     );
+    let img = image::open(&shot)
+        .unwrap_or_else(|e| panic!("no screenshot at {}: {e}\n{stderr}", shot.display()))
+        .to_rgba8();
+    (stdout, img)
+}
+
+#[test]
+fn view_opens_a_window_that_shows_the_particles() {
+    let (stdout, img) = view_with_screenshot("window", &["dam-break", "--exit-after-frames", "60"]);
     assert!(
         stdout.contains("window:") && stdout.contains("fps"),
         "no rates printed: {stdout}"
     );
-    let img = image::open(&shot)
-        .unwrap_or_else(|e| panic!("no screenshot at {}: {e}\n{stderr}", shot.display()))
-        .to_rgba8();
     assert!(
         img.width() >= 800 && img.height() >= 500,
         "screenshot {}×{}",
@@ -176,39 +180,17 @@ fn view_without_a_display_says_what_it_needs() {
 
 #[test]
 fn view_of_a_3d_scenario_opens_its_3d_view() {
-    let _one = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
-    let (_xvfb, display) = start_xvfb();
-    let dir = std::env::temp_dir().join(format!("sediment-window-3d-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let shot: PathBuf = dir.join("window-3d.png");
-    let _ = std::fs::remove_file(&shot);
-    let out = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
-        .args([
-            "view",
+    let (stdout, img) = view_with_screenshot(
+        "window-3d",
+        &[
             "dam-break-3d",
             "--threads",
             "1",
             "--exit-after-frames",
             "20",
-            "--screenshot",
-        ])
-        .arg(&shot)
-        .arg("--out")
-        .arg(&dir)
-        .env("DISPLAY", &display)
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .expect("start sediment-mps view");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "view failed\nstdout: {stdout}\nstderr: {stderr}"
+        ],
     );
     assert!(stdout.contains("(3-D)"), "{stdout}");
-    let img = image::open(&shot)
-        .unwrap_or_else(|e| panic!("no screenshot at {}: {e}\n{stderr}", shot.display()))
-        .to_rgba8();
     // The water's surface is drawn as light-blue shaded spheres over the light background:
     // blue well above red. A blank or black window has none.
     let watery = img
