@@ -181,7 +181,8 @@ struct EnsembleArgs {
 #[derive(clap::Args)]
 struct ValidateArgs {
     /// Run every case under this scheme alone (the case files' own scheme settings taken
-    /// out): a preset of assets/schemes/ (gotoh-fredsoe-2000, quiet-4d0, quiet-calibrated).
+    /// out): a preset of assets/schemes/ (gotoh-fredsoe-2000, quiet-4d0, quiet-calibrated,
+    /// constraint-projection).
     #[arg(long, value_name = "NAME")]
     scheme: Option<String>,
     /// Set a scenario field in every case (after --scheme), e.g.

@@ -76,6 +76,7 @@ impl Scenario {
                 pressure_repulsion: self.stabilization.pressure_repulsion,
                 dynamic_stabilization: self.stabilization.dynamic_stabilization,
                 space_potential_particles: self.stabilization.space_potential_particles,
+                projection: self.stabilization.projection,
             },
             ppe_tolerance: self.ppe.tolerance,
             ppe_max_iterations: self.ppe.max_iterations,

@@ -4,7 +4,9 @@
 //! what is wrong with it.
 
 use crate::linalg::Preconditioner;
-use crate::solver::{FreeMotion, FreeSurfacePressure, PpeDensity, PressureGradient, WallPressure};
+use crate::solver::{
+    FreeMotion, FreeSurfacePressure, PpeDensity, PressureGradient, Projection, WallPressure,
+};
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -264,6 +266,7 @@ pub struct StabilizationSpec {
     pub pressure_repulsion: f64,
     pub dynamic_stabilization: f64,
     pub space_potential_particles: bool,
+    pub projection: Projection,
 }
 
 impl Default for StabilizationSpec {
@@ -284,6 +287,7 @@ impl Default for StabilizationSpec {
             pressure_repulsion: 1.0,
             dynamic_stabilization: 0.0,
             space_potential_particles: false,
+            projection: Projection::Poisson,
         }
     }
 }

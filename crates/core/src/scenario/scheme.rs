@@ -39,6 +39,11 @@ pub const SCHEMES: &[Scheme] = &[
         summary: "the quiet scheme with half the p̂ repulsion, calibrated on the lock exchange at H/d0 = 15",
         settings: include_str!("../../../../assets/schemes/quiet-calibrated.toml"),
     },
+    Scheme {
+        name: "constraint-projection",
+        summary: "the number-density constraint solved consistently: p ≥ 0 multipliers, antisymmetric pair forces, 2.1 d0",
+        settings: include_str!("../../../../assets/schemes/constraint-projection.toml"),
+    },
 ];
 
 /// The scheme called `name`.

@@ -11,6 +11,7 @@
 
 pub mod bodies;
 mod collision;
+mod constraint_projection;
 mod correction;
 mod dynamic_stabilization;
 mod explicit_step;
@@ -273,6 +274,28 @@ pub struct Stabilization {
     /// is missing, so that surface particles are pushed apart as interior ones are.
     #[serde(default)]
     pub space_potential_particles: bool,
+    /// How the pressure keeps the number density at n0; see [`Projection`].
+    #[serde(default)]
+    pub projection: Projection,
+}
+
+/// How a step's pressure is found and applied.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Projection {
+    /// The paper's pressure Poisson equation (11) with the MPS Laplacian, the free surface
+    /// by the β test (24), and the pressure gradient of `pressure_gradient`; every other
+    /// setting of [`Stabilization`] applies to it.
+    #[default]
+    Poisson,
+    /// The number-density constraint n_k ≤ n0 solved consistently
+    /// ([`constraint_projection`]): the matrix is the constraint's response to the
+    /// correction it drives, the correction the constraint's own gradient (pairwise
+    /// antisymmetric), p ≥ 0 by complementarity in place of the β test. It reads the
+    /// number-density radius, the densities, the collisions of the explicit step and the
+    /// PPE's tolerance and preconditioner; the other settings of [`Stabilization`] are
+    /// the Poisson projection's and are not read.
+    NumberDensityConstraint,
 }
 
 fn full_repulsion() -> f64 {
@@ -815,30 +838,47 @@ impl<V: Vector> Solver<V> {
         timers.time(Stage::Neighbours, || {
             neighbours::at_predicted(cells, nb, &star.pos, re_pressure)
         });
-        let matrix = timers.time(Stage::PpeAssembly, || {
-            ppe_assembly::assemble(cx, &mut state.particles, nb, &star.pos, &star.vel, ppe)
-        });
-        let solve_start = Instant::now();
-        let (report, setup) =
-            ppe_solve::solve(p, &matrix, ppe).map_err(|source| SolverError::Ppe {
-                step,
-                time,
-                unknowns: matrix.nrows(),
-                source,
-            })?;
-        timers.add(Stage::PpePreconditioner, setup);
-        timers.add(Stage::PpeSolve, solve_start.elapsed().saturating_sub(setup));
-        // The pressure gradient corrects u* and r* (8), (12); extrapolated wall pressures
-        // carry the moving walls' accelerations.
-        let wall_acceleration = match &predicted {
-            Some(pr) if p.stabilization.wall_pressure == WallPressure::Extrapolated => {
-                bodies::wall_accelerations(&p.bodies, pr, &state.particles, &star.pos)
-            }
-            _ => Vec::new(),
-        };
-        let extrapolated = timers.time(Stage::Correction, || {
-            correction::correct(cx, &mut state.particles, nb, star, ppe, &wall_acceleration)
-        });
+        let (report, matrix, extrapolated, wall_acceleration) =
+            if p.stabilization.projection == Projection::NumberDensityConstraint {
+                let start = Instant::now();
+                let (r, matrix) =
+                    constraint_projection::project(cx, &mut state.particles, nb, star, ppe)
+                        .map_err(|source| SolverError::Ppe {
+                            step,
+                            time,
+                            unknowns: ppe.rhs.len(),
+                            source,
+                        })?;
+                timers.add(Stage::PpePreconditioner, r.setup);
+                timers.add(Stage::PpeSolve, start.elapsed().saturating_sub(r.setup));
+                (r.pcg, matrix, Vec::new(), Vec::new())
+            } else {
+                let matrix = timers.time(Stage::PpeAssembly, || {
+                    ppe_assembly::assemble(cx, &mut state.particles, nb, &star.pos, &star.vel, ppe)
+                });
+                let solve_start = Instant::now();
+                let (report, setup) =
+                    ppe_solve::solve(p, &matrix, ppe).map_err(|source| SolverError::Ppe {
+                        step,
+                        time,
+                        unknowns: matrix.nrows(),
+                        source,
+                    })?;
+                timers.add(Stage::PpePreconditioner, setup);
+                timers.add(Stage::PpeSolve, solve_start.elapsed().saturating_sub(setup));
+                // The pressure gradient corrects u* and r* (8), (12); extrapolated wall pressures
+                // carry the moving walls' accelerations.
+                let wall_acceleration = match &predicted {
+                    Some(pr) if p.stabilization.wall_pressure == WallPressure::Extrapolated => {
+                        bodies::wall_accelerations(&p.bodies, pr, &state.particles, &star.pos)
+                    }
+                    _ => Vec::new(),
+                };
+                let extrapolated = timers.time(Stage::Correction, || {
+                    correction::correct(cx, &mut state.particles, nb, star, ppe, &wall_acceleration)
+                });
+                (report, matrix, extrapolated, wall_acceleration)
+            };
         if let Some(pr) = &predicted {
             let faces = bodies::FacePressure {
                 extrapolated: &extrapolated,

@@ -351,7 +351,7 @@ fn join_rows(built: Vec<RowChunk>, rows: usize, rhs: &mut Vec<f64>) -> CsrMatrix
 /// Sorts `ids` column by column (columns `d0` wide, from the left; in 3-D `d0` square,
 /// x fastest, then z), each column from the bottom up; ties by index, so the order depends
 /// on the positions only. A counting sort over the columns, then a short sort inside each.
-fn number_by_columns<V: Vector>(ids: &mut [usize], pos: &[V], d0: f64) {
+pub(super) fn number_by_columns<V: Vector>(ids: &mut [usize], pos: &[V], d0: f64) {
     if ids.is_empty() {
         return;
     }

@@ -1,0 +1,234 @@
+//! The number-density constraint projection (`stabilization.projection =
+//! "number-density-constraint"`, the scheme `constraint-projection`): a still column
+//! against ρ g h, its motion against the paper's scheme's, the pressure forces' momentum,
+//! the same bits on one and two threads, and a regression bound on its step map's growth.
+
+mod common;
+
+use common::{Lcg, builtin, run};
+use nalgebra::DMatrix;
+use sediment_mps_core::scenario::Scenario;
+use sediment_mps_core::simulation::Simulation;
+use sediment_mps_core::solver::{Kind, Solver, State};
+use sediment_mps_core::stream::Outcome;
+use sediment_mps_core::validation::Status;
+use sediment_mps_core::validation::cases::hydrostatic;
+
+const SCHEME: &str = "[stabilization]\nscheme = \"constraint-projection\"\n";
+
+fn rms_speed(f: &sediment_mps_core::stream::Frame) -> f64 {
+    let fluid: Vec<usize> = (0..f.pos.len()).filter(|&i| f.kind[i].is_fluid()).collect();
+    (fluid
+        .iter()
+        .map(|&i| f.vel[i].length_squared())
+        .sum::<f64>()
+        / fluid.len() as f64)
+        .sqrt()
+}
+
+/// `hydrostatic.toml` (30 × 20 cm at d0 = 1 cm) under the constraint projection for 2 s:
+/// over [1, 2] s the hydrostatic case's readings all pass (p against ρ g h within 5 % at
+/// seven depths, the centre of mass within half a particle, no particle two above the
+/// surface), and the rms speed over the same frames is at most 0.015 m/s. That bound is
+/// a regression bound, not the target: still water's target is 1 mm/s (tank-at-rest),
+/// which this scheme misses (measured 0.005–0.006 m/s, from particles of the bed row that
+/// the inequality leaves without pressure; docs/constraint-projection.md); the paper's
+/// scheme reads 0.104 m/s on the same column.
+#[test]
+fn a_still_column_is_hydrostatic_under_the_constraint_projection() {
+    let text = format!(
+        "{}\n{SCHEME}",
+        builtin("hydrostatic").replace("end = 3.0", "end = 2.0")
+    );
+    let r = run(&text, "hydrostatic, constraint projection", None, 2);
+    assert_eq!(r.end.outcome, Outcome::Completed, "{:?}", r.end);
+    let column = hydrostatic::measure(&r, 0.01, 0.30, 1000.0 * 9.81, 1.0).unwrap();
+    for (h, p) in &column.profile {
+        eprintln!("h = {h:.4} m: p / ρgh = {:.4}", p / (1000.0 * 9.81 * h));
+    }
+    for reading in column.readings() {
+        eprintln!("{}: {}", reading.quantity, reading.measured);
+        assert_eq!(reading.status, Status::Pass, "{reading:?}");
+    }
+    let late: Vec<f64> = r
+        .frames
+        .iter()
+        .filter(|f| f.time >= 1.0 - 1e-9)
+        .map(|f| rms_speed(f))
+        .collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    eprintln!("rms speed over [1, 2] s: {mean:.4} m/s");
+    assert!(mean <= 0.015, "rms speed {mean} m/s");
+}
+
+/// A disordered, compressed blob of water and sediment in zero gravity, far from every
+/// wall, for one step: the pressure forces are equal and opposite pair by pair, so the
+/// total momentum Σ m u does not change (to 1e-12 of Σ m |u| the pressure changes),
+/// while the pressures are active (the blob is compressed, so they are positive).
+#[test]
+fn the_pressure_forces_keep_the_momentum() {
+    let text = r#"
+name = "compressed blob"
+[physics]
+d0 = 0.01
+gravity = [0.0, 0.0]
+viscosity = 0.0
+[time]
+end = 0.001
+[tank]
+width = 0.5
+height = 0.5
+[[blocks]]
+phase = "liquid"
+x = [0.2, 0.3]
+y = [0.2, 0.3]
+[[blocks]]
+phase = "solid"
+x = [0.3, 0.33]
+y = [0.2, 0.3]
+[stabilization]
+scheme = "constraint-projection"
+"#;
+    let scenario = Scenario::from_toml(text, "blob").expect("valid scenario");
+    let mut sim = Simulation::new(scenario.setup());
+    let mut rng = Lcg(7);
+    let n_fluid = sim.state.particles.fluid_count();
+    let centre = glam::DVec2::new(0.265, 0.25);
+    for i in 0..n_fluid {
+        let p = &mut sim.state.particles;
+        // 3 % closer to the centre (compressed), and 0.1 d0 of disorder.
+        p.pos[i] = centre
+            + (p.pos[i] - centre) * 0.97
+            + glam::DVec2::new(rng.uniform() - 0.5, rng.uniform() - 0.5) * 0.001;
+    }
+    let params = sim.solver.params.clone();
+    let momentum = |s: &State| {
+        (0..n_fluid).fold(glam::DVec2::ZERO, |m, i| {
+            m + s.particles.vel[i] * params.density(s.particles.kind[i])
+        })
+    };
+    let before = momentum(&sim.state);
+    sim.solver.step(&mut sim.state).expect("one step");
+    let after = momentum(&sim.state);
+    let moved: f64 = (0..n_fluid)
+        .map(|i| sim.state.particles.vel[i].length() * params.density(sim.state.particles.kind[i]))
+        .sum();
+    let p_max = sim.state.particles.pressure[..n_fluid]
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
+    assert!(p_max > 100.0, "the blob's pressures are active: {p_max} Pa");
+    assert!(
+        (after - before).length() <= 1e-12 * moved,
+        "momentum changed by {:?} against Σ m|u| = {moved}",
+        after - before
+    );
+    assert!(
+        sim.state.particles.kind[..n_fluid]
+            .iter()
+            .all(|k| k.is_fluid() && *k != Kind::Wall)
+    );
+}
+
+/// The same bits on one and two threads after 100 steps of the still column.
+#[test]
+fn the_constraint_projection_gives_the_same_bits_on_any_thread_count() {
+    let text = format!(
+        "{}\n{SCHEME}",
+        builtin("hydrostatic").replace("end = 3.0", "end = 0.1")
+    );
+    let one = run(&text, "one thread", None, 1);
+    let two = run(&text, "two threads", None, 2);
+    let (a, b) = (one.frames.last().unwrap(), two.frames.last().unwrap());
+    assert_eq!(a.time, b.time);
+    assert_eq!(a.pos, b.pos);
+    assert_eq!(a.vel, b.vel);
+    assert_eq!(a.pressure, b.pressure);
+}
+
+/// (r, u) of the fluid particles in units of d0 and d0/Δt.
+fn pack(s: &State, n_fluid: usize, d0: f64, dt: f64) -> Vec<f64> {
+    let p = &s.particles;
+    (0..n_fluid)
+        .flat_map(|i| {
+            [
+                p.pos[i].x / d0,
+                p.pos[i].y / d0,
+                p.vel[i].x * dt / d0,
+                p.vel[i].y * dt / d0,
+            ]
+        })
+        .collect()
+}
+
+fn step_of(solver: &mut Solver, s: &State, n_fluid: usize, d0: f64, dt: f64) -> Vec<f64> {
+    let mut s = s.clone();
+    solver.step(&mut s).expect("a step of the linearisation");
+    pack(&s, n_fluid, d0, dt)
+}
+
+/// The step map of a 16 × 5 cm column at rest (d0 = 1 cm, 80 particles), linearised by
+/// central differences after 50 steps as `examples/step_map_spectrum.rs` does: its largest
+/// |μ| is at most 1.08. A regression bound on a known gap: the target is 1 + 1e-4 (no
+/// growing mode at rest), which the projection misses: the pressure's geometric
+/// stiffness on the lattice's shear modes makes them grow at a rate ∝ √(p/ρ)/d0, not per
+/// step (measured 1.0645 here; docs/constraint-projection.md).
+#[test]
+fn the_step_map_of_a_shallow_column_grows_no_faster_than_measured() {
+    let text = r#"
+name = "16 x 5 cm column"
+[physics]
+d0 = 0.01
+[time]
+end = 1.0
+[tank]
+width = 0.16
+height = 0.20
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.16]
+y = [0.0, 0.05]
+[stabilization]
+scheme = "constraint-projection"
+[ppe]
+tolerance = 1e-12
+preconditioner = "envelope-cholesky"
+"#;
+    let scenario = Scenario::from_toml(text, "column").expect("valid scenario");
+    let d0 = scenario.physics.d0;
+    let mut sim = Simulation::new(scenario.setup());
+    let mut dt = 0.0;
+    for _ in 0..50 {
+        dt = sim.solver.step(&mut sim.state).expect("settling").dt;
+    }
+    let base = sim.state.clone();
+    let n_fluid = base.particles.fluid_count();
+    let dim = 4 * n_fluid;
+    let eps = 1e-6;
+    let mut jac = DMatrix::<f64>::zeros(dim, dim);
+    for var in 0..dim {
+        let shifted = |by: f64| {
+            let mut s = base.clone();
+            let (i, c) = (var / 4, var % 4);
+            let p = &mut s.particles;
+            match c {
+                0 => p.pos[i].x += by * d0,
+                1 => p.pos[i].y += by * d0,
+                2 => p.vel[i].x += by * d0 / dt,
+                _ => p.vel[i].y += by * d0 / dt,
+            }
+            s
+        };
+        let plus = step_of(&mut sim.solver, &shifted(eps), n_fluid, d0, dt);
+        let minus = step_of(&mut sim.solver, &shifted(-eps), n_fluid, d0, dt);
+        for row in 0..dim {
+            jac[(row, var)] = (plus[row] - minus[row]) / (2.0 * eps);
+        }
+    }
+    let largest = jac
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    eprintln!("largest |μ| = {largest:.6}");
+    assert!(largest <= 1.08, "largest |μ| = {largest}");
+}
