@@ -34,10 +34,11 @@ use super::{Kind, NONE, Particles, PpeSystem, Predicted, StepContext};
 use crate::geometry::NeighborList;
 use crate::kernel::{LatticeConstants, weight};
 use crate::linalg::{PcgError, PcgReport, PcgSettings, Preconditioner, solve_pcg_phases, spmv};
+use crate::pipeline::{Stage, StageTimers};
 use crate::space::{Periodicity, Vector};
 use nalgebra_sparse::CsrMatrix;
 use rayon::prelude::*;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// A relative shift ε K_kk on the diagonal. A pressure mode that exerts no force (K's
 /// null space: a corner wall row whose fluid neighbours are all constrained by others)
@@ -136,7 +137,9 @@ pub(super) fn project<V: Vector>(
     nb: &NeighborList,
     star: &Predicted<V>,
     ppe: &mut PpeSystem,
+    timers: &mut StageTimers,
 ) -> Result<(ProjectionReport, CsrMatrix<f64>), PcgError> {
+    let assembly = Instant::now();
     let StepContext {
         p,
         k,
@@ -226,12 +229,20 @@ pub(super) fn project<V: Vector>(
             (nd[k] - n0 + walls_part + pushed) / n0
         }));
 
+    timers.add(Stage::PpeAssembly, assembly.elapsed());
+    let solve = Instant::now();
     let (x, report) = active_set(
         &matrix,
         &ppe.rhs,
         rows.iter().map(|&i| parts.pressure[i]),
         p,
     )?;
+    timers.add(Stage::PpePreconditioner, report.setup);
+    timers.add(
+        Stage::PpeSolve,
+        solve.elapsed().saturating_sub(report.setup),
+    );
+    let correction = Instant::now();
 
     // The pressures: the multiplier λ_k (in Pa by K's scale) acts through C on the lattice
     // but through C_k = Σ_j |w'(r_kj)| r_kj / D on particle k's own neighbourhood, so the
@@ -281,6 +292,7 @@ pub(super) fn project<V: Vector>(
         parts.vel[i] = star.vel[i] + d / dt;
     }
     per.wrap_all(&mut parts.pos[..n_fluid]);
+    timers.add(Stage::Correction, correction.elapsed());
     Ok((report, matrix))
 }
 
@@ -475,35 +487,42 @@ fn assemble<V: Vector>(
     inv_rho: &[f64],
     scale: f64,
 ) -> CsrMatrix<f64> {
+    let m = jac.len();
+    // Each row accumulated densely in a scratch row (touched columns listed in the order
+    // first met, then sorted): the sum per entry runs in the same order as a stable sort
+    // and merge would, at a fraction of the cost.
     let built: Vec<Vec<(usize, f64)>> = jac
         .par_iter()
         .enumerate()
-        .map(|(r, row)| {
-            let mut entries: Vec<(usize, f64)> = Vec::new();
-            for &(m, g) in row {
-                let w = inv_rho[m] * scale;
-                if w == 0.0 {
-                    continue;
+        .map_init(
+            || (vec![0.0; m], vec![false; m], Vec::new()),
+            |(acc, seen, touched), (r, row)| {
+                for &(mover, g) in row {
+                    let w = inv_rho[mover] * scale;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    for &(l, h) in &cols[mover] {
+                        if !seen[l] {
+                            seen[l] = true;
+                            touched.push(l);
+                        }
+                        acc[l] += w * g.dot(h);
+                    }
                 }
-                for &(l, h) in &cols[m] {
-                    entries.push((l, w * g.dot(h)));
-                }
-            }
-            entries.sort_by_key(|e| e.0);
-            let mut merged: Vec<(usize, f64)> = Vec::with_capacity(entries.len() / 4);
-            for (c, v) in entries {
-                match merged.last_mut() {
-                    Some(last) if last.0 == c => last.1 += v,
-                    _ => merged.push((c, v)),
-                }
-            }
-            for e in merged.iter_mut() {
-                if e.0 == r {
-                    e.1 *= 1.0 + DIAGONAL_SHIFT;
-                }
-            }
-            merged
-        })
+                touched.sort_unstable();
+                let merged: Vec<(usize, f64)> = touched
+                    .iter()
+                    .map(|&c| {
+                        let v = std::mem::take(&mut acc[c]);
+                        seen[c] = false;
+                        (c, if c == r { v * (1.0 + DIAGONAL_SHIFT) } else { v })
+                    })
+                    .collect();
+                touched.clear();
+                merged
+            },
+        )
         .collect();
     let mut offsets = Vec::with_capacity(jac.len() + 1);
     let (mut cols_out, mut vals) = (Vec::new(), Vec::new());

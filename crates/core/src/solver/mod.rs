@@ -840,17 +840,14 @@ impl<V: Vector> Solver<V> {
         });
         let (report, matrix, extrapolated, wall_acceleration) =
             if p.stabilization.projection == Projection::NumberDensityConstraint {
-                let start = Instant::now();
                 let (r, matrix) =
-                    constraint_projection::project(cx, &mut state.particles, nb, star, ppe)
+                    constraint_projection::project(cx, &mut state.particles, nb, star, ppe, timers)
                         .map_err(|source| SolverError::Ppe {
                             step,
                             time,
                             unknowns: ppe.rhs.len(),
                             source,
                         })?;
-                timers.add(Stage::PpePreconditioner, r.setup);
-                timers.add(Stage::PpeSolve, start.elapsed().saturating_sub(r.setup));
                 (r.pcg, matrix, Vec::new(), Vec::new())
             } else {
                 let matrix = timers.time(Stage::PpeAssembly, || {
