@@ -12,7 +12,7 @@ use common::rerun_verify;
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use harness::{pause_holds_and_play_resumes, saved_recording, step_until};
+use harness::{pause_holds_and_play_resumes, saved_recording, step_until, step_until_parked};
 use sediment_mps::figures::ColorMode;
 use sediment_mps::scenario::Scenario;
 use sediment_mps::viewer::session::SessionOptions;
@@ -114,7 +114,6 @@ fn pause_stops_the_solver_and_play_resumes_it() {
         &mut h,
         |a: &ViewerApp| &*a.session.control,
         newest_step,
-        Duration::from_millis(500),
         Duration::from_millis(700),
     );
 }
@@ -271,8 +270,7 @@ fn scrubbing_shows_older_frames_and_live_returns_to_the_newest() {
     });
     h.get_by_label("Pause").click();
     h.step();
-    std::thread::sleep(Duration::from_millis(300));
-    h.step();
+    step_until_parked(&mut h, |a: &ViewerApp| &*a.session.control, newest_step);
     let newest = newest_step(h.state()).unwrap();
     // The history slider: five frames back.
     h.state_mut().scrub_back = 5;

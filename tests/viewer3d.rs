@@ -11,7 +11,7 @@ use common::{rerun_verify, scratch};
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use harness::{pause_holds_and_play_resumes, saved_recording, step_until};
+use harness::{pause_holds_and_play_resumes, saved_recording, step_until, step_until_parked};
 use sediment_mps::figures::ColorMode;
 use sediment_mps::scenario::Scenario;
 use sediment_mps::viewer::ViewOptions;
@@ -154,7 +154,6 @@ fn pause_stops_the_3d_solver_and_play_resumes_it() {
         |a: &Viewer3dApp| &*a.session.control,
         newest_step,
         Duration::from_millis(800),
-        Duration::from_millis(800),
     );
 }
 
@@ -171,8 +170,7 @@ fn scrubbing_shows_older_3d_frames_and_live_returns_to_the_newest() {
     });
     h.get_by_label("Pause").click();
     h.step();
-    std::thread::sleep(Duration::from_millis(800));
-    h.step();
+    step_until_parked(&mut h, |a: &Viewer3dApp| &*a.session.control, newest_step);
     assert_eq!(frames(h.state()), 4, "the history holds 4 frames");
     let newest = newest_step(h.state()).unwrap();
     assert_eq!(h.state().shown_frame().unwrap().step, newest, "live");

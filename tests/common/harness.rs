@@ -21,23 +21,34 @@ pub fn step_until<A>(h: &mut Harness<'static, A>, what: &str, done: impl Fn(&A) 
     h.step();
 }
 
-/// With frames coming: *Pause* pauses the solver and no frame comes after the one in
-/// flight (waited for `settle`, then checked over `hold`); *Play* resumes it and frames
+/// Steps the UI until the solver thread waits paused and the window shows the last frame
+/// it published before it ([`RunControl::paused_after`]): after that nothing comes.
+pub fn step_until_parked<A>(
+    h: &mut Harness<'static, A>,
+    control: impl Fn(&A) -> &RunControl,
+    newest: impl Fn(&A) -> Option<u64>,
+) {
+    step_until(h, "the paused solver's last frame", |a| {
+        control(a)
+            .paused_after()
+            .is_some_and(|s| newest(a) == Some(s))
+    });
+}
+
+/// With frames coming: *Pause* pauses the solver, and once it waits with its last frame
+/// shown ([`step_until_parked`]) no frame comes over `hold`; *Play* resumes it and frames
 /// come again. `control` and `newest` read the app's run control and newest frame's step.
 pub fn pause_holds_and_play_resumes<A>(
     h: &mut Harness<'static, A>,
     control: impl Fn(&A) -> &RunControl,
     newest: impl Fn(&A) -> Option<u64>,
-    settle: Duration,
     hold: Duration,
 ) {
     step_until(h, "frames while running", |a| newest(a).unwrap_or(0) > 0);
     h.get_by_label("Pause").click();
     h.step();
     assert!(control(h.state()).is_paused());
-    // The step in flight may still publish a frame; after that nothing comes.
-    std::thread::sleep(settle);
-    h.step();
+    step_until_parked(h, &control, &newest);
     let frozen = newest(h.state());
     std::thread::sleep(hold);
     h.step();

@@ -33,6 +33,8 @@ struct ControlState {
     single_steps: u32,
     realtime: bool,
     new_probes: Vec<Probe>,
+    /// While the solver thread waits paused: the step of the last frame it published.
+    parked_after: Option<u64>,
 }
 
 /// What the solver does next, as [`RunControl::next_turn`] decides.
@@ -56,6 +58,13 @@ impl RunControl {
     pub fn is_paused(&self) -> bool {
         self.state.lock().unwrap().paused
     }
+    /// While the solver thread waits paused, the step of the last frame it published (every
+    /// step before it is done and nothing more comes until play or a single step); `None`
+    /// while it runs or has not reached its wait yet. What a window's tests wait for after
+    /// a pause, instead of a fixed time.
+    pub fn paused_after(&self) -> Option<u64> {
+        self.state.lock().unwrap().parked_after
+    }
     /// While paused: advance by one step (and publish a frame after it).
     pub fn step_once(&self) {
         self.state.lock().unwrap().single_steps += 1;
@@ -76,35 +85,43 @@ impl RunControl {
 
     /// Waits while paused or ahead of the wall clock. `pace` anchors real time: (wall
     /// clock, simulated time) when pacing began; reset after a pause.
-    fn next_turn(&self, sim_time: f64, pace: &mut Option<(Instant, f64)>) -> Turn {
+    fn next_turn(
+        &self,
+        sim_time: f64,
+        pace: &mut Option<(Instant, f64)>,
+        last_frame: Option<u64>,
+    ) -> Turn {
         let mut st = self.state.lock().unwrap();
-        loop {
+        let turn = loop {
             if self.stop.load(Ordering::Relaxed) {
-                return Turn::Stop;
+                break Turn::Stop;
             }
             if st.paused {
                 *pace = None;
                 if st.single_steps > 0 {
                     st.single_steps -= 1;
-                    return Turn::Step { single: true };
+                    break Turn::Step { single: true };
                 }
+                st.parked_after = last_frame;
                 st = self.changed.wait(st).unwrap();
                 continue;
             }
             st.single_steps = 0;
             if !st.realtime {
                 *pace = None;
-                return Turn::Step { single: false };
+                break Turn::Step { single: false };
             }
             let (wall0, sim0) = *pace.get_or_insert((Instant::now(), sim_time));
             let ahead = (sim_time - sim0) - wall0.elapsed().as_secs_f64();
             if ahead <= 0.0 {
-                return Turn::Step { single: false };
+                break Turn::Step { single: false };
             }
             // Sleep in short slices so that pause, stop and speed changes act at once.
             let slice = Duration::from_secs_f64(ahead.min(0.05));
             st = self.changed.wait_timeout(st, slice).unwrap().0;
-        }
+        };
+        st.parked_after = None;
+        turn
     }
 }
 
@@ -304,7 +321,7 @@ impl<V: Vector> Simulation<V> {
                 };
             }
             if let Some(c) = control {
-                match c.next_turn(self.state.time, &mut pace) {
+                match c.next_turn(self.state.time, &mut pace, frame_step) {
                     Turn::Stop => continue,
                     Turn::Step { single } => force_frame = single,
                 }

@@ -15,6 +15,18 @@ fn dam_break(until: f64) -> Simulation {
     Simulation::new(setup)
 }
 
+/// Polls `done` until it holds, at most 60 s.
+fn wait_for(done: impl Fn() -> bool, what: &str) {
+    let start = Instant::now();
+    while !done() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 #[test]
 fn a_paused_stepped_and_resumed_run_computes_what_a_plain_run_does() {
     let until = 0.03;
@@ -47,10 +59,15 @@ fn single_steps_advance_exactly_one_step_each() {
     let control = Arc::new(RunControl::new());
     control.set_paused(true);
     let h = dam_break(1.0).spawn_controlled(Broadcaster::new(), control.clone(), Some(1));
+    assert_eq!(control.paused_after(), None, "it has not stepped yet");
     for _ in 0..3 {
         control.step_once();
     }
-    std::thread::sleep(Duration::from_millis(500));
+    // A single step publishes its frame; the thread then waits with that frame its last.
+    wait_for(
+        || control.paused_after() == Some(3),
+        "the third step's frame",
+    );
     control.request_stop();
     let (sim, end) = h.join().unwrap();
     assert_eq!(sim.state.step, 3);

@@ -516,7 +516,14 @@ fn assemble<V: Vector>(
                     .map(|&c| {
                         let v = std::mem::take(&mut acc[c]);
                         seen[c] = false;
-                        (c, if c == r { v * (1.0 + DIAGONAL_SHIFT) } else { v })
+                        (
+                            c,
+                            if c == r {
+                                v * (1.0 + DIAGONAL_SHIFT)
+                            } else {
+                                v
+                            },
+                        )
                     })
                     .collect();
                 touched.clear();
