@@ -187,7 +187,7 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
         trim(geo.theory.depth)
     );
     let plane = "the 2-D run of the same released box (the scenario without its breadth, its masses per metre)";
-    // The slab's heave against the 2-D run's at the same frames.
+    // The slab's heave against the 2-D run's at the slab's frame times.
     let twin = heave
         .iter()
         .zip(&up.plane)
@@ -319,17 +319,27 @@ fn released(sc: &Scenario, opts: &Options, release: f64) -> anyhow::Result<Relea
     let plane_geometry = geometry::<DVec2>(&plane)?;
     let run2 = Simulation::new(plane.setup()).run_collecting(opts.threads);
     completed(&run2, "floating-box-periodic-3d, released, in 2-D")?;
-    let plane_heave = heave_of(&run2.frames, &plane_geometry);
+    // The 2-D run's heave at the slab's frame times. A frame is written at the first step
+    // past its mark, so where the two runs' steps differ (a Courant step) their frame times
+    // differ by less than a step: interpolated linearly, held at the end frames beyond them.
+    let plane_frames = heave_of(&run2.frames, &plane_geometry);
     anyhow::ensure!(
-        plane_heave.len() == slab.len()
-            && plane_heave
-                .iter()
-                .zip(&slab)
-                .all(|(a, b)| (a.0 - b.0).abs() < 1e-9),
-        "the 2-D run's frames ({}) are not the slab's ({})",
-        plane_heave.len(),
-        slab.len()
+        plane_frames.len() > 20,
+        "only {} frames of the 2-D run after the release",
+        plane_frames.len()
     );
+    let (first, last) = (plane_frames[0], plane_frames[plane_frames.len() - 1]);
+    let plane_heave: Vec<(f64, f64)> = slab
+        .iter()
+        .map(|&(t, _)| {
+            let z = crate::validation::linear_at(&plane_frames, t).unwrap_or(if t < first.0 {
+                first.1
+            } else {
+                last.1
+            });
+            (t, z)
+        })
+        .collect();
     let decay = slab_geometry.theory.free_decay(slab_geometry.z0, 40.0);
     let w = &decay.frequencies;
     anyhow::ensure!(
