@@ -17,43 +17,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
-use sediment_mps_core::solver::{Solver, State};
-
-/// The fluid particles' (x, y, u, v) in units of d0 and d0 / Δt.
-fn pack(state: &State, n_fluid: usize, d0: f64, dt: f64) -> Vec<f64> {
-    let p = &state.particles;
-    let mut out = Vec::with_capacity(4 * n_fluid);
-    for i in 0..n_fluid {
-        out.extend([
-            p.pos[i].x / d0,
-            p.pos[i].y / d0,
-            p.vel[i].x * dt / d0,
-            p.vel[i].y * dt / d0,
-        ]);
-    }
-    out
-}
-
-fn perturbed(base: &State, var: usize, by: f64, d0: f64, dt: f64) -> State {
-    let mut s = base.clone();
-    let (i, c) = (var / 4, var % 4);
-    let p = &mut s.particles;
-    match c {
-        0 => p.pos[i].x += by * d0,
-        1 => p.pos[i].y += by * d0,
-        2 => p.vel[i].x += by * d0 / dt,
-        _ => p.vel[i].y += by * d0 / dt,
-    }
-    s
-}
-
-fn step_of(solver: &mut Solver, s: &State, n_fluid: usize, d0: f64, dt: f64) -> Vec<f64> {
-    let mut s = s.clone();
-    solver
-        .step(&mut s)
-        .expect("a step of the linearisation failed");
-    pack(&s, n_fluid, d0, dt)
-}
+use sediment_mps_core::step_map;
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -76,28 +40,9 @@ fn main() -> anyhow::Result<()> {
     let n_fluid = base.particles.fluid_count();
     let dim = 4 * n_fluid;
     let start = std::time::Instant::now();
-    let mut jac = DMatrix::<f64>::zeros(dim, dim);
-    for var in 0..dim {
-        let plus = step_of(
-            &mut sim.solver,
-            &perturbed(&base, var, eps, d0, dt),
-            n_fluid,
-            d0,
-            dt,
-        );
-        let minus = step_of(
-            &mut sim.solver,
-            &perturbed(&base, var, -eps, d0, dt),
-            n_fluid,
-            d0,
-            dt,
-        );
-        for row in 0..dim {
-            jac[(row, var)] = (plus[row] - minus[row]) / (2.0 * eps);
-        }
-    }
-    let after = step_of(&mut sim.solver, &base, n_fluid, d0, dt);
-    let still = pack(&base, n_fluid, d0, dt);
+    let jac = step_map::jacobian(&mut sim.solver, &base, d0, dt, eps)?;
+    let after = step_map::step_of(&mut sim.solver, &base, n_fluid, d0, dt)?;
+    let still = step_map::pack(&base, n_fluid, d0, dt);
     let drift = after
         .iter()
         .zip(&still)

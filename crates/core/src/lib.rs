@@ -28,6 +28,7 @@ pub mod schema;
 pub mod simulation;
 pub mod solver;
 pub mod space;
+pub mod step_map;
 pub mod stream;
 pub mod validation;
 

@@ -6,10 +6,10 @@
 mod common;
 
 use common::{Lcg, builtin, run};
-use nalgebra::DMatrix;
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
-use sediment_mps_core::solver::{Kind, Solver, State};
+use sediment_mps_core::solver::{Kind, State};
+use sediment_mps_core::step_map;
 use sediment_mps_core::stream::Outcome;
 use sediment_mps_core::validation::Status;
 use sediment_mps_core::validation::cases::hydrostatic;
@@ -145,29 +145,8 @@ fn the_constraint_projection_gives_the_same_bits_on_any_thread_count() {
     assert_eq!(a.pressure, b.pressure);
 }
 
-/// (r, u) of the fluid particles in units of d0 and d0/Δt.
-fn pack(s: &State, n_fluid: usize, d0: f64, dt: f64) -> Vec<f64> {
-    let p = &s.particles;
-    (0..n_fluid)
-        .flat_map(|i| {
-            [
-                p.pos[i].x / d0,
-                p.pos[i].y / d0,
-                p.vel[i].x * dt / d0,
-                p.vel[i].y * dt / d0,
-            ]
-        })
-        .collect()
-}
-
-fn step_of(solver: &mut Solver, s: &State, n_fluid: usize, d0: f64, dt: f64) -> Vec<f64> {
-    let mut s = s.clone();
-    solver.step(&mut s).expect("a step of the linearisation");
-    pack(&s, n_fluid, d0, dt)
-}
-
 /// The step map of a 16 × 5 cm column at rest (d0 = 1 cm, 80 particles), linearised by
-/// central differences after 50 steps as `examples/step_map_spectrum.rs` does: its largest
+/// central differences after 50 steps (`step_map::jacobian`, as `examples/step_map_spectrum.rs`): its largest
 /// |μ| is at most 1.08. A regression bound on a known gap: the target is 1 + 1e-4 (no
 /// growing mode at rest), which the projection misses: the pressure's geometric
 /// stiffness on the lattice's shear modes makes them grow at a rate ∝ √(p/ρ)/d0, not per
@@ -201,29 +180,8 @@ preconditioner = "envelope-cholesky"
         dt = sim.solver.step(&mut sim.state).expect("settling").dt;
     }
     let base = sim.state.clone();
-    let n_fluid = base.particles.fluid_count();
-    let dim = 4 * n_fluid;
-    let eps = 1e-6;
-    let mut jac = DMatrix::<f64>::zeros(dim, dim);
-    for var in 0..dim {
-        let shifted = |by: f64| {
-            let mut s = base.clone();
-            let (i, c) = (var / 4, var % 4);
-            let p = &mut s.particles;
-            match c {
-                0 => p.pos[i].x += by * d0,
-                1 => p.pos[i].y += by * d0,
-                2 => p.vel[i].x += by * d0 / dt,
-                _ => p.vel[i].y += by * d0 / dt,
-            }
-            s
-        };
-        let plus = step_of(&mut sim.solver, &shifted(eps), n_fluid, d0, dt);
-        let minus = step_of(&mut sim.solver, &shifted(-eps), n_fluid, d0, dt);
-        for row in 0..dim {
-            jac[(row, var)] = (plus[row] - minus[row]) / (2.0 * eps);
-        }
-    }
+    let jac = step_map::jacobian(&mut sim.solver, &base, d0, dt, 1e-6)
+        .expect("the linearisation's steps");
     let largest = jac
         .complex_eigenvalues()
         .iter()
