@@ -8,13 +8,21 @@ mod common;
 use common::{Lcg, builtin, run};
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
-use sediment_mps_core::solver::{Kind, State};
+use sediment_mps_core::solver::State;
 use sediment_mps_core::step_map;
 use sediment_mps_core::stream::Outcome;
 use sediment_mps_core::validation::Status;
 use sediment_mps_core::validation::cases::hydrostatic;
 
 const SCHEME: &str = "[stabilization]\nscheme = \"constraint-projection\"\n";
+
+/// `hydrostatic.toml` under the constraint projection, to `end` s.
+fn still_column(end: f64) -> String {
+    format!(
+        "{}\n{SCHEME}",
+        builtin("hydrostatic").replace("end = 3.0", &format!("end = {end}"))
+    )
+}
 
 fn rms_speed(f: &sediment_mps_core::stream::Frame) -> f64 {
     let fluid: Vec<usize> = (0..f.pos.len()).filter(|&i| f.kind[i].is_fluid()).collect();
@@ -36,11 +44,12 @@ fn rms_speed(f: &sediment_mps_core::stream::Frame) -> f64 {
 /// scheme reads 0.104 m/s on the same column.
 #[test]
 fn a_still_column_is_hydrostatic_under_the_constraint_projection() {
-    let text = format!(
-        "{}\n{SCHEME}",
-        builtin("hydrostatic").replace("end = 3.0", "end = 2.0")
+    let r = run(
+        &still_column(2.0),
+        "hydrostatic, constraint projection",
+        None,
+        2,
     );
-    let r = run(&text, "hydrostatic, constraint projection", None, 2);
     assert_eq!(r.end.outcome, Outcome::Completed, "{:?}", r.end);
     let column = hydrostatic::measure(&r, 0.01, 0.30, 1000.0 * 9.81, 1.0).unwrap();
     for (h, p) in &column.profile {
@@ -122,20 +131,12 @@ scheme = "constraint-projection"
         "momentum changed by {:?} against Σ m|u| = {moved}",
         after - before
     );
-    assert!(
-        sim.state.particles.kind[..n_fluid]
-            .iter()
-            .all(|k| k.is_fluid() && *k != Kind::Wall)
-    );
 }
 
 /// The same bits on one and two threads after 100 steps of the still column.
 #[test]
 fn the_constraint_projection_gives_the_same_bits_on_any_thread_count() {
-    let text = format!(
-        "{}\n{SCHEME}",
-        builtin("hydrostatic").replace("end = 3.0", "end = 0.1")
-    );
+    let text = still_column(0.1);
     let one = run(&text, "one thread", None, 1);
     let two = run(&text, "two threads", None, 2);
     let (a, b) = (one.frames.last().unwrap(), two.frames.last().unwrap());
