@@ -12,7 +12,7 @@ use sediment_mps_core::solver::State;
 use sediment_mps_core::step_map;
 use sediment_mps_core::stream::Outcome;
 use sediment_mps_core::validation::Status;
-use sediment_mps_core::validation::cases::hydrostatic;
+use sediment_mps_core::validation::cases::{hydrostatic, tank_at_rest};
 
 const SCHEME: &str = "[stabilization]\nscheme = \"constraint-projection\"\n";
 
@@ -22,16 +22,6 @@ fn still_column(end: f64) -> String {
         "{}\n{SCHEME}",
         builtin("hydrostatic").replace("end = 3.0", &format!("end = {end}"))
     )
-}
-
-fn rms_speed(f: &sediment_mps_core::stream::Frame) -> f64 {
-    let fluid: Vec<usize> = (0..f.pos.len()).filter(|&i| f.kind[i].is_fluid()).collect();
-    (fluid
-        .iter()
-        .map(|&i| f.vel[i].length_squared())
-        .sum::<f64>()
-        / fluid.len() as f64)
-        .sqrt()
 }
 
 /// `hydrostatic.toml` (30 × 20 cm at d0 = 1 cm) under the constraint projection for 2 s:
@@ -59,13 +49,12 @@ fn a_still_column_is_hydrostatic_under_the_constraint_projection() {
         eprintln!("{}: {}", reading.quantity, reading.measured);
         assert_eq!(reading.status, Status::Pass, "{reading:?}");
     }
-    let late: Vec<f64> = r
+    let series: Vec<(f64, f64)> = r
         .frames
         .iter()
-        .filter(|f| f.time >= 1.0 - 1e-9)
-        .map(|f| rms_speed(f))
+        .map(|f| (f.time, tank_at_rest::rms_speed(f)))
         .collect();
-    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    let mean = tank_at_rest::mean_over(&series, 1.0, 2.0).unwrap();
     eprintln!("rms speed over [1, 2] s: {mean:.4} m/s");
     assert!(mean <= 0.015, "rms speed {mean} m/s");
 }

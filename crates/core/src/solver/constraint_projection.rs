@@ -84,13 +84,11 @@ pub(super) fn normalisation(dim: usize, lattice: &LatticeConstants, d0: f64) -> 
     sum / dim as f64
 }
 
-/// What the projection did: the PCG iterations of all rounds, the last residual, the
-/// rounds and the number of active constraints.
+/// What the projection did: the PCG iterations of all rounds, the last residual, and the
+/// time spent building preconditioners.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct ProjectionReport {
     pub pcg: PcgReport,
-    pub rounds: usize,
-    pub active: usize,
     pub setup: Duration,
 }
 
@@ -151,27 +149,18 @@ pub(super) fn project<V: Vector>(
     let (re, n0) = (lattice.re, lattice.n0);
     let pos = &star.pos;
     let n = parts.len();
-    let kind = &parts.kind;
 
-    // n* and |w'| ê of every pair at r*.
+    // n* and the β test's flags (for display only: the inequality replaces it), and |w'| ê
+    // of every pair at r*.
+    super::ppe_assembly::number_density_and_free_surface(parts, nb, pos, cx);
+    let kind = &parts.kind;
     let pair_lists: Vec<Vec<Pair<V>>> = (0..n)
         .into_par_iter()
         .map(|i| pairs(i, nb, pos, per, re))
         .collect();
-    for (nd, list) in parts.number_density.iter_mut().zip(&pair_lists) {
-        *nd = list.iter().map(|q| q.w).sum();
-    }
-    let beta_n0 = p.surface_beta * n0;
-    for i in 0..n {
-        parts.free_surface[i] = parts.number_density[i] < beta_n0;
-    }
 
     // The rows: the fluid particles. (Walls get no row: with one, the x-uniform pressures
     // of a flat bed outnumber the vertical displacements they act on, and K is singular.)
-    ppe.pressure_wall.clear();
-    ppe.pressure_wall.extend(
-        (0..n).map(|i| kind[i] == Kind::Wall && pair_lists[i].iter().any(|q| kind[q.j].is_fluid())),
-    );
     let mut rows: Vec<usize> = (0..n_fluid).collect();
     super::ppe_assembly::number_by_columns(&mut rows, pos, p.d0);
     ppe.unknown.clear();
@@ -195,6 +184,10 @@ pub(super) fn project<V: Vector>(
         .map(|list| list.iter().fold(V::ZERO, |s, q| s + q.g))
         .collect();
     let walls = WallWeights::new(kind, &pair_lists);
+    // Pressure walls: those with fluid within re (a weight of their own).
+    ppe.pressure_wall.clear();
+    ppe.pressure_wall
+        .extend(walls.total.iter().map(|&t| t > 0.0));
     let unknown = &ppe.unknown;
     let jac = constraint_rows(&rows, &pair_lists, &self_grad, kind, &walls);
     let cols = columns(&jac, n);
@@ -445,8 +438,7 @@ fn active_set<V>(
     };
     let mut report = ProjectionReport::default();
     let mut kx = vec![0.0; m];
-    for round in 0..MAX_ROUNDS {
-        report.rounds = round + 1;
+    for _ in 0..MAX_ROUNDS {
         let (sub, index) = principal_submatrix(matrix, &active);
         let b: Vec<f64> = index.iter().map(|&r| rhs[r]).collect();
         let mut xs: Vec<f64> = index.iter().map(|&r| x[r]).collect();
@@ -474,7 +466,6 @@ fn active_set<V>(
         }
     }
     x.iter_mut().for_each(|v| *v = v.max(0.0));
-    report.active = active.iter().filter(|&&a| a).count();
     Ok((x, report))
 }
 

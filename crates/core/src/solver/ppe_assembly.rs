@@ -60,7 +60,7 @@ pub(super) fn assemble<V: Vector>(
 
 /// n*_i at r*, and the free-surface test (24): n*_i < β n0 marks particle i as on the
 /// free surface, where p = 0 is imposed.
-fn number_density_and_free_surface<V: Vector>(
+pub(super) fn number_density_and_free_surface<V: Vector>(
     parts: &mut Particles<V>,
     nb: &NeighborList,
     pos: &[V],

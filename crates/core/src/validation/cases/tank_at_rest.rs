@@ -38,7 +38,7 @@ pub const GROWTH: Criterion = Criterion {
 };
 
 /// The rms speed of the fluid particles (both phases) of a frame.
-fn rms_speed(f: &Frame) -> f64 {
+pub fn rms_speed(f: &Frame) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     for i in 0..f.pos.len() {
         if f.kind[i].is_fluid() {
@@ -50,7 +50,7 @@ fn rms_speed(f: &Frame) -> f64 {
 }
 
 /// The mean of the series' values at times in [from, to] (the ends included).
-fn mean_over(series: &[(f64, f64)], from: f64, to: f64) -> anyhow::Result<f64> {
+pub fn mean_over(series: &[(f64, f64)], from: f64, to: f64) -> anyhow::Result<f64> {
     let v: Vec<f64> = series
         .iter()
         .filter(|&&(t, _)| t >= from - 1e-9 && t <= to + 1e-9)
