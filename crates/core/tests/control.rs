@@ -59,7 +59,8 @@ fn single_steps_advance_exactly_one_step_each() {
     let control = Arc::new(RunControl::new());
     control.set_paused(true);
     let h = dam_break(1.0).spawn_controlled(Broadcaster::new(), control.clone(), Some(1));
-    assert_eq!(control.paused_after(), None, "it has not stepped yet");
+    // Paused from the start, it publishes the first frame and waits with it its last.
+    wait_for(|| control.paused_after() == Some(0), "the first frame");
     for _ in 0..3 {
         control.step_once();
     }
