@@ -46,6 +46,7 @@ fn profile_prints_every_stage_and_writes_json_that_adds_up() {
         "ppe_preconditioner",
         "ppe_solve",
         "correction",
+        "interphase_drag",
     ] {
         assert!(table.contains(stage), "{stage} missing from\n{table}");
     }
@@ -58,7 +59,7 @@ fn profile_prints_every_stage_and_writes_json_that_adds_up() {
     let particles = report["particles"].as_f64().unwrap();
     assert!(particles > 500.0, "{particles}");
     let stages = report["stages"].as_array().unwrap();
-    assert_eq!(stages.len(), 6);
+    assert_eq!(stages.len(), 7);
     // The stages make up the step: their µs per particle-step and shares sum to the whole
     // (to rounding).
     let us: f64 = stages

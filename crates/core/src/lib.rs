@@ -3,6 +3,7 @@
 //!
 //! - [`kernel`], [`operators`], [`mixture`]: the MPS weight function, the particle
 //!   interaction models and the mixture's concentration and viscosity.
+//! - [`grains`]: the solid phase's grains, their settling and its hindrance.
 //! - [`space`]: the 2-D or 3-D vector every model above is written over.
 //! - [`geometry`]: neighbour search (cell list, and the O(N²) reference beside it).
 //! - [`linalg`]: the PCG with its preconditioners for the pressure Poisson equation.
@@ -16,6 +17,7 @@
 pub mod analysis;
 pub mod checkpoint;
 pub mod geometry;
+pub mod grains;
 pub mod kernel;
 pub mod linalg;
 pub mod linear_heave;

@@ -19,16 +19,19 @@ pub enum Stage {
     PpeSolve,
     /// Pressure gradient and the velocity and position corrections.
     Correction,
+    /// The implicit drag between the phases, where the solid phase has grains.
+    InterphaseDrag,
 }
 
 impl Stage {
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; 7] = [
         Stage::Neighbours,
         Stage::ExplicitStep,
         Stage::PpeAssembly,
         Stage::PpePreconditioner,
         Stage::PpeSolve,
         Stage::Correction,
+        Stage::InterphaseDrag,
     ];
 
     pub fn name(self) -> &'static str {
@@ -39,6 +42,7 @@ impl Stage {
             Stage::PpePreconditioner => "ppe_preconditioner",
             Stage::PpeSolve => "ppe_solve",
             Stage::Correction => "correction",
+            Stage::InterphaseDrag => "interphase_drag",
         }
     }
 }
@@ -46,7 +50,7 @@ impl Stage {
 /// Accumulated time per stage.
 #[derive(Clone, Debug, Default)]
 pub struct StageTimers {
-    totals: [Duration; 6],
+    totals: [Duration; 7],
     steps: u64,
 }
 

@@ -85,6 +85,7 @@ impl Scenario {
             bodies: self.body_specs(),
             reorder_every: crate::solver::REORDER_EVERY,
             periodic_z: self.tank.periodic_breadth,
+            grains: self.sediment.as_ref().map(|s| s.grains(ph)),
         }
     }
 

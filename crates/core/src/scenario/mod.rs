@@ -129,6 +129,9 @@ pub struct Scenario {
     #[serde(default = "two", skip_serializing_if = "is_two")]
     pub dimensions: u32,
     pub physics: Physics,
+    /// The grains of the solid phase; none is the paper's model (no interphase drag).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sediment: Option<Sediment>,
     #[serde(default)]
     pub time: Time,
     #[serde(default)]
@@ -178,6 +181,46 @@ pub struct Physics {
     pub re_ppe_laplacian: f64,
     #[serde(default = "default_beta")]
     pub surface_beta: f64,
+}
+
+/// `[sediment]`: the grains a solid particle stands for. With them the solid phase slips
+/// through the liquid at the grains' settling velocity, hindered by the concentration
+/// (Richardson & Zaki 1954), through an implicit interphase drag; without them it is the
+/// paper's model, whose parcels sink at a speed set by d0.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Sediment {
+    /// Grain diameter D (m): smaller than d0, a parcel holds many grains.
+    pub grain_diameter: f64,
+    /// The law that gives one grain's settling velocity in still water.
+    #[serde(default)]
+    pub settling: crate::grains::SettlingLaw,
+    /// A measured settling velocity w_s0 (m/s) in place of the law's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settling_velocity: Option<f64>,
+    /// Richardson & Zaki's n in place of their value for the grain Reynolds number.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hindrance_exponent: Option<f64>,
+}
+
+impl Sediment {
+    /// The grains as the solver uses them, in a liquid of `physics`.
+    pub fn grains(&self, physics: &Physics) -> crate::grains::Grains {
+        let r = physics.density_solid / physics.density_liquid - 1.0;
+        let g = physics.gravity[0].hypot(physics.gravity[1]);
+        let d = self.grain_diameter;
+        let w = self
+            .settling_velocity
+            .unwrap_or_else(|| self.settling.settling_velocity(d, r, g, physics.viscosity));
+        let n = self
+            .hindrance_exponent
+            .unwrap_or_else(|| crate::grains::richardson_zaki_exponent(w * d / physics.viscosity));
+        crate::grains::Grains {
+            diameter: d,
+            settling_velocity: w,
+            hindrance_exponent: n,
+        }
+    }
 }
 
 impl Physics {

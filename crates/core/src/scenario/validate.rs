@@ -10,6 +10,7 @@ impl Scenario {
     pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
         self.validate_dimensions(file)?;
         self.validate_physics(file)?;
+        self.validate_sediment(file)?;
         self.validate_time(file)?;
         self.validate_solver_settings(file)?;
         self.validate_tank(file)?;
@@ -297,6 +298,58 @@ impl Scenario {
             return Err(bad(
                 "physics.surface_beta",
                 format!("must lie in (0, 1), got {}", ph.surface_beta),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `[sediment]`: a grain smaller than d0 in a viscous liquid lighter than it.
+    fn validate_sediment(&self, file: &str) -> Result<(), ScenarioError> {
+        let Some(sed) = &self.sediment else {
+            return Ok(());
+        };
+        let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
+        let ph = &self.physics;
+        let d = sed.grain_diameter;
+        if !(d.is_finite() && d > 0.0 && d < ph.d0) {
+            return Err(bad(
+                "sediment.grain_diameter",
+                format!(
+                    "must be positive and smaller than physics.d0 = {} m (a solid particle is a parcel of many grains), got {d}",
+                    ph.d0
+                ),
+            ));
+        }
+        if ph.density_solid <= ph.density_liquid {
+            return Err(bad(
+                "physics.density_solid",
+                format!(
+                    "must exceed physics.density_liquid ({}) for grains to settle, got {}",
+                    ph.density_liquid, ph.density_solid
+                ),
+            ));
+        }
+        if ph.gravity[0].hypot(ph.gravity[1]) <= 0.0 {
+            return Err(bad(
+                "physics.gravity",
+                "grains need gravity to settle".into(),
+            ));
+        }
+        if sed.settling_velocity.is_none() && ph.viscosity <= 0.0 {
+            return Err(bad(
+                "physics.viscosity",
+                "must be positive for a settling law (or give sediment.settling_velocity)".into(),
+            ));
+        }
+        if let Some(w) = sed.settling_velocity {
+            Self::positive(file, "sediment.settling_velocity", w)?;
+        }
+        if let Some(n) = sed.hindrance_exponent
+            && !(n.is_finite() && (2.0..=6.0).contains(&n))
+        {
+            return Err(bad(
+                "sediment.hindrance_exponent",
+                format!("must lie in [2, 6] (Richardson & Zaki: 2.39–4.65), got {n}"),
             ));
         }
         Ok(())

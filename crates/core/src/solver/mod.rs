@@ -15,6 +15,7 @@ mod constraint_projection;
 mod correction;
 mod dynamic_stabilization;
 mod explicit_step;
+mod interphase_drag;
 mod neighbours;
 mod ppe_assembly;
 mod ppe_solve;
@@ -430,6 +431,10 @@ pub struct Params<V = DVec2> {
     /// ([`Params::periodicity`]).
     #[serde(default)]
     pub periodic_z: bool,
+    /// The grains of the solid phase and the interphase drag they bring
+    /// ([`interphase_drag`]); `None` is the paper's model, without drag.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grains: Option<crate::grains::Grains>,
 }
 
 impl<V: Vector> Params<V> {
@@ -480,6 +485,7 @@ impl Params<glam::DVec3> {
             bodies: Vec::new(),
             reorder_every: self.reorder_every,
             periodic_z: false,
+            grains: self.grains,
         }
     }
 }
@@ -579,6 +585,12 @@ pub enum SolverError {
         step: u64,
         time: f64,
         unknowns: usize,
+        source: PcgError,
+    },
+    #[error("step {step} at t = {time:.6} s: interphase drag: {source}")]
+    Drag {
+        step: u64,
+        time: f64,
         source: PcgError,
     },
 }
@@ -896,6 +908,13 @@ impl<V: Vector> Solver<V> {
                 time,
                 dt,
             );
+        }
+        if let Some(grains) = &p.grains {
+            timers
+                .time(Stage::InterphaseDrag, || {
+                    interphase_drag::apply(cx, grains, &mut state.particles, nb)
+                })
+                .map_err(|source| SolverError::Drag { step, time, source })?;
         }
         let parts = &state.particles;
         check_particles(&parts.pos, &parts.vel, &parts.kind, p, step, time)?;
