@@ -241,6 +241,19 @@ pub fn collect(out: &Path, levels: &[u32], scenario: &str) -> anyhow::Result<Con
             l,
             num(&["engineering", "suspended_fraction"]),
         );
+        // The suspension by measures that do not depend on d0 (`analysis::Suspension`).
+        put(
+            "suspended_mass_fraction",
+            "–",
+            l,
+            num(&["engineering", "suspended_mass_fraction"]),
+        );
+        put(
+            "turbidity_max",
+            "–",
+            l,
+            num(&["engineering", "turbidity_max"]),
+        );
         for (name, label) in [("A", "A"), ("A'", "A_prime")] {
             let c = eddy_centre(&s, name);
             put(&format!("eddy_{label}_x_at_0.3s"), "m", l, c.map(|c| c.0));

@@ -373,9 +373,9 @@ fn aggregate(out: &Path, seeds: &[u64], results: &[SeedResult]) -> anyhow::Resul
     )?;
     band_figure(
         &out.join("suspended.png"),
-        &pick(&["suspended_fraction"]),
-        "Solids in suspension: mean, 10–90 % band",
-        "fraction of the solids not in the deposit (–)",
+        &pick(&["suspended_mass_fraction"]),
+        "Solids in suspension (mass more than 2 cm above the bed): mean, 10–90 % band",
+        "fraction of the solids' mass (–)",
     )?;
     deposit_figure(&out.join("deposit.png"), &beds, &[0.5, 1.0])?;
     band_figure(

@@ -48,7 +48,7 @@ enum Keep {
 
 /// The series files of an output folder: name, the column that holds the time, which
 /// rows a resumed run keeps.
-const SERIES: [(&str, usize, Keep); 9] = [
+const SERIES: [(&str, usize, Keep); 10] = [
     ("steps.csv", 1, Keep::StepsUpTo),
     ("pressure_probes.csv", 0, Keep::StepsUpTo),
     ("probes.csv", 0, Keep::FramesBefore),
@@ -56,6 +56,7 @@ const SERIES: [(&str, usize, Keep); 9] = [
     ("surge.csv", 0, Keep::FramesBefore),
     ("bed.csv", 0, Keep::FramesBefore),
     ("suspended.csv", 0, Keep::FramesBefore),
+    ("turbidity.csv", 0, Keep::FramesBefore),
     ("surge_reach.csv", 0, Keep::FramesBefore),
     ("run_up.csv", 0, Keep::FramesBefore),
 ];
@@ -507,14 +508,42 @@ impl Consumer for SurgeLog {
     }
 }
 
-/// `bed.csv` and `suspended.csv`, one line per frame: the deposit's solid thickness on a d0
-/// grid along the bed with its footprint, centroid and spread, and the solids in
-/// suspension with the water's mean concentration (`analysis::deposit_state`).
+/// `suspended.csv`'s columns, 2-D and 3-D: the particle counts (their suspended fraction
+/// by the deposit's contacts and the liquid particles' mean c, both d0-dependent), then
+/// the physical measures (`analysis::Suspension`): the solids' mass above the fixed
+/// height (kg per metre of breadth in 2-D, kg in 3-D), its fraction of all the solids'
+/// mass, and the most turbid window's concentration.
+const SUSPENDED_HEADER: &str = "time_s,solids,suspended_fraction,water_concentration,\
+     suspended_mass,suspended_mass_fraction,turbidity_max";
+
+/// One line of `suspended.csv` ([`SUSPENDED_HEADER`]).
+fn suspended_line(
+    time: f64,
+    solids: usize,
+    fraction: f64,
+    water: f64,
+    s: &crate::analysis::Suspension,
+) -> String {
+    format!(
+        "{time:.6},{solids},{fraction:.6},{water:.6},{:.6},{:.6},{:.6}",
+        s.mass,
+        s.mass_fraction,
+        s.turbidity_max()
+    )
+}
+
+/// `bed.csv`, `suspended.csv` and `turbidity.csv`, one line per frame: the deposit's
+/// solid thickness in fixed bins along the bed (`analysis::BED_BIN_M`) with its
+/// footprint, centroid and spread; the solids in suspension ([`SUSPENDED_HEADER`]); the
+/// solids' concentration in each fixed window (`analysis::TURBIDITY_WINDOW_M`)
+/// (`analysis::deposit_state`).
 pub struct DepositLog {
     dir: PathBuf,
     bed: BufWriter<File>,
     bed_has_header: bool,
     suspended: BufWriter<File>,
+    turbidity: BufWriter<File>,
+    turbidity_has_header: bool,
     engineering: Engineering,
 }
 
@@ -523,18 +552,18 @@ impl DepositLog {
     pub fn create(dir: &Path, resumed: bool) -> anyhow::Result<Self> {
         let (mut suspended, has_header) = open_series(&dir.join("suspended.csv"), resumed)?;
         if !has_header {
-            writeln!(
-                suspended,
-                "time_s,solids,suspended_fraction,water_concentration"
-            )
-            .with_context(|| format!("cannot write {}", dir.join("suspended.csv").display()))?;
+            writeln!(suspended, "{SUSPENDED_HEADER}")
+                .with_context(|| format!("cannot write {}", dir.join("suspended.csv").display()))?;
         }
         let (bed, bed_has_header) = open_series(&dir.join("bed.csv"), resumed)?;
+        let (turbidity, turbidity_has_header) = open_series(&dir.join("turbidity.csv"), resumed)?;
         Ok(Self {
             dir: dir.to_path_buf(),
             bed,
             bed_has_header,
             suspended,
+            turbidity,
+            turbidity_has_header,
             engineering: Engineering::default(),
         })
     }
@@ -543,6 +572,15 @@ impl DepositLog {
 impl Consumer for DepositLog {
     fn on_start(&mut self, header: &RunHeader) -> anyhow::Result<()> {
         self.engineering = Engineering::for_run(header);
+        if !self.turbidity_has_header {
+            let mut line = String::from("time_s");
+            for x in self.engineering.window_centres() {
+                let _ = write!(line, ",c_{x:.4}");
+            }
+            let path = self.dir.join("turbidity.csv");
+            writeln!(self.turbidity, "{line}")
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
         if self.bed_has_header {
             return Ok(());
         }
@@ -575,13 +613,29 @@ impl Consumer for DepositLog {
         let sus = self.dir.join("suspended.csv");
         writeln!(
             self.suspended,
-            "{:.6},{},{:.6},{:.6}",
-            f.time, s.solids, s.suspended_fraction, s.water_concentration
+            "{}",
+            suspended_line(
+                f.time,
+                s.solids,
+                s.suspended_fraction,
+                s.water_concentration,
+                &s.suspension
+            )
         )
         .with_context(|| format!("cannot write {}", sus.display()))?;
         self.suspended
             .flush()
-            .with_context(|| format!("cannot write {}", sus.display()))
+            .with_context(|| format!("cannot write {}", sus.display()))?;
+        let tur = self.dir.join("turbidity.csv");
+        let mut line = format!("{:.6}", f.time);
+        for c in &s.suspension.turbidity {
+            let _ = write!(line, ",{c:.6}");
+        }
+        writeln!(self.turbidity, "{line}")
+            .with_context(|| format!("cannot write {}", tur.display()))?;
+        self.turbidity
+            .flush()
+            .with_context(|| format!("cannot write {}", tur.display()))
     }
 }
 
@@ -633,10 +687,7 @@ impl BedAreaLog {
                 "time_s,footprint_x_min_m,footprint_x_max_m,footprint_z_min_m,footprint_z_max_m,\
                  centroid_x_m,centroid_z_m,spread_x_m,spread_z_m,covered_area_m2,max_thickness_m",
             )?,
-            suspended: series(
-                "suspended.csv",
-                "time_s,solids,suspended_fraction,water_concentration",
-            )?,
+            suspended: series("suspended.csv", SUSPENDED_HEADER)?,
             reach: series(
                 "surge_reach.csv",
                 &format!("time_s,{}", directions.join(",")),
@@ -676,9 +727,12 @@ impl Consumer<glam::DVec3> for BedAreaLog {
             s.map.max()
         );
         Self::write_line(&mut self.bed, &self.dir.join("bed.csv"), &bed)?;
-        let suspended = format!(
-            "{:.6},{},{:.6},{:.6}",
-            f.time, s.solids, s.suspended_fraction, s.water_concentration
+        let suspended = suspended_line(
+            f.time,
+            s.solids,
+            s.suspended_fraction,
+            s.water_concentration,
+            &s.suspension,
         );
         Self::write_line(
             &mut self.suspended,

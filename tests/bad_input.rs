@@ -387,3 +387,28 @@ fn check_into_a_closed_pipe_is_not_a_panic() {
     assert!(out.status.success(), "{:?}: {stderr}", out.status);
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn bad_grains_are_named() {
+    let with = |s: &str| format!("{GOOD}\n[sediment]\n{s}\n");
+    Scenario::from_toml(&with("grain_diameter = 1e-4"), "case.toml").unwrap();
+    let msg = error_of(&with("grain_diameter = 0.02"));
+    assert_mentions(
+        &msg,
+        &["case.toml", "sediment.grain_diameter", "physics.d0", "0.02"],
+    );
+    let msg = error_of(&with("grain_diameter = -1e-4"));
+    assert_mentions(&msg, &["case.toml", "sediment.grain_diameter", "-0.0001"]);
+    let msg = error_of(&with("grain_diameter = 1e-4\nsettling = \"oseen\""));
+    assert_mentions(&msg, &["case.toml", "settling", "oseen"]);
+    let msg = error_of(&with("grain_diameter = 1e-4\nhindrance_exponent = 9.0"));
+    assert_mentions(&msg, &["case.toml", "sediment.hindrance_exponent", "9"]);
+    let msg = error_of(&with("grain_diameter = 1e-4\nsettling_velocity = 0.0"));
+    assert_mentions(
+        &msg,
+        &["case.toml", "sediment.settling_velocity", "positive"],
+    );
+    let light = GOOD.replace("d0 = 0.01", "d0 = 0.01\ndensity_solid = 900.0");
+    let msg = error_of(&format!("{light}\n[sediment]\ngrain_diameter = 1e-4\n"));
+    assert_mentions(&msg, &["case.toml", "physics.density_solid", "900"]);
+}

@@ -693,21 +693,28 @@ fn the_bottom_surge_is_written_per_frame_and_summarised() {
         first[0]
     );
     assert!(s["right_speed_m_s"].as_f64().unwrap() > 0.0);
-    // bed.csv and suspended.csv: a line per frame; a thickness bin per d0 of the 1.54 m
+    // bed.csv and suspended.csv: a line per frame; a thickness bin per 2 cm of the 1.54 m
     // tank; the last lines agree with summary.json's `engineering`.
     let bed = std::fs::read_to_string(out.join("bed.csv")).unwrap();
     let sus = std::fs::read_to_string(out.join("suspended.csv")).unwrap();
     assert_eq!(bed.lines().count(), probes.lines().count());
     assert_eq!(sus.lines().count(), probes.lines().count());
-    assert_eq!(bed.lines().next().unwrap().split(',').count(), 5 + 154);
+    assert_eq!(bed.lines().next().unwrap().split(',').count(), 5 + 77);
     let e = &summary["engineering"];
     let last: Vec<&str> = sus.lines().last().unwrap().split(',').collect();
     assert_eq!(last[1], "480");
     assert!((e["suspended_fraction"].as_f64().unwrap() - num(last[2])).abs() < 1e-6);
+    // The physical measures: the mass above 2 cm (480 solids of 2650 × 1e-4 kg/m each at
+    // most) and its fraction, as the summary has them.
+    let mass = num(last[4]);
+    assert!(mass > 0.0 && mass <= 480.0 * 0.265 + 1e-6, "{mass}");
+    assert!((mass / (480.0 * 0.265) - num(last[5])).abs() < 1e-6);
+    assert!((e["suspended_mass_fraction"].as_f64().unwrap() - num(last[5])).abs() < 1e-6);
+    assert!((e["turbidity_max"].as_f64().unwrap() - num(last[6])).abs() < 1e-6);
     let bed_last: Vec<&str> = bed.lines().last().unwrap().split(',').collect();
     assert!((e["centroid_m"].as_f64().unwrap() - num(bed_last[3])).abs() < 1e-6);
-    // The deposited solids' thickness sums to their area over the bed: d0 per particle.
-    let deposited: f64 = bed_last[5..].iter().map(|v| num(v)).sum::<f64>() / 0.01;
+    // The deposited solids' thickness times the bins' 2 cm sums to their area: d0² each.
+    let deposited: f64 = bed_last[5..].iter().map(|v| num(v)).sum::<f64>() * 0.02 / 1e-4;
     // (The suspended fraction is written at six decimals: 480 × 0.5e-6 of slack.)
     let expect = 480.0 * (1.0 - num(last[2]));
     assert!(

@@ -401,7 +401,7 @@ fn a_3d_run_reads_its_deposit_surge_and_run_up_over_the_bed() {
         ),
         (
             "suspended.csv",
-            "time_s,solids,suspended_fraction,water_concentration",
+            "time_s,solids,suspended_fraction,water_concentration,suspended_mass",
         ),
         (
             "surge_reach.csv",

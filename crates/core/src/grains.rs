@@ -25,10 +25,13 @@ pub enum SettlingLaw {
     Stokes,
     /// Ferguson & Church (2004) for natural (sieved) grains: silt to gravel.
     #[default]
+    #[serde(rename = "ferguson-church-2004")]
     FergusonChurch2004,
     /// Ferguson & Church (2004) for smooth spheres.
+    #[serde(rename = "ferguson-church-2004-spheres")]
     FergusonChurch2004Spheres,
     /// Dietrich (1982) for spheres (its size term only).
+    #[serde(rename = "dietrich-1982-spheres")]
     Dietrich1982Spheres,
 }
 
@@ -210,6 +213,20 @@ mod tests {
         // W* ≈ 230, w ≈ 0.155 m/s; within 5 % (the read-off of his curve).
         let w = SettlingLaw::Dietrich1982Spheres.settling_velocity(1e-3, R, G, NU);
         assert!((w - 0.155).abs() < 0.05 * 0.155, "{w}");
+    }
+
+    #[test]
+    fn the_laws_are_written_by_their_names() {
+        for law in [
+            SettlingLaw::Stokes,
+            SettlingLaw::FergusonChurch2004,
+            SettlingLaw::FergusonChurch2004Spheres,
+            SettlingLaw::Dietrich1982Spheres,
+        ] {
+            let text = serde_json::to_string(&law).unwrap();
+            assert_eq!(text, format!("\"{}\"", law.name()));
+            assert_eq!(serde_json::from_str::<SettlingLaw>(&text).unwrap(), law);
+        }
     }
 
     #[test]

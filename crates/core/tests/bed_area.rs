@@ -42,7 +42,7 @@ fn a_square_layer_has_its_map_footprint_and_spread() {
         &|i, j, k| ((10..30).contains(&i) && (5..15).contains(&k) && j < 2).then_some(Kind::Solid),
         0.0,
     );
-    let s = bed_area_state(&f, D0, TANK);
+    let s = bed_area_state(&f, D0, TANK, 2650.0);
     assert_eq!(s.solids, 400);
     assert_eq!(s.suspended_fraction, 0.0);
     assert_eq!((s.map.nx, s.map.nz), (40, 30));
@@ -88,7 +88,7 @@ fn a_cloud_in_mid_water_is_all_suspended_and_sets_no_reach() {
         },
         0.02,
     );
-    let s = bed_area_state(&f, D0, TANK);
+    let s = bed_area_state(&f, D0, TANK, 2650.0);
     assert_eq!(s.suspended_fraction, 1.0);
     assert!(s.footprint_x.is_none() && s.centroid.is_none());
     assert_eq!(s.map.covered_area(), 0.0);
@@ -115,7 +115,7 @@ fn a_surge_reaches_as_far_as_it_runs_in_each_direction() {
         },
         0.0,
     );
-    let s = bed_area_state(&f, D0, DVec3::new(0.41, 0.20, 0.31));
+    let s = bed_area_state(&f, D0, DVec3::new(0.41, 0.20, 0.31), 2650.0);
     let reach = s.reach.unwrap();
     // Centre at (0.205, 0.155); particle centres at (i + 0.5) d0.
     let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
@@ -132,7 +132,7 @@ fn a_surge_reaches_as_far_as_it_runs_in_each_direction() {
 
 #[test]
 fn run_up_is_kept_at_its_highest_over_the_run() {
-    let mut area = BedArea::new(D0, TANK);
+    let mut area = BedArea::new(D0, TANK, 2650.0);
     // Water 10 deep, then a wave 18 deep at the x = 0 wall, away from the z walls, then
     // 10 deep again.
     let depth = |left: usize| {

@@ -33,11 +33,13 @@ fn frame(solid: &dyn Fn(usize, usize) -> bool, c_liquid: f64) -> Frame {
 fn a_flat_layer_is_all_deposit_three_particles_thick() {
     // Columns 10..30, rows 0..3: 60 solids.
     let f = frame(&|i, j| (10..30).contains(&i) && j < 3, 0.0);
-    let s = deposit_state(&f, D0, 0.4);
+    let s = deposit_state(&f, D0, 0.4, 2650.0);
     assert_eq!(s.solids, 60);
     assert_eq!(s.suspended_fraction, 0.0);
+    // Bins 2 cm wide (two particle columns): columns 10..30 fill bins 5..15.
+    assert_eq!(s.thickness.len(), 20);
     for (k, h) in s.thickness.iter().enumerate() {
-        let expect = if (10..30).contains(&k) { 3.0 * D0 } else { 0.0 };
+        let expect = if (5..15).contains(&k) { 3.0 * D0 } else { 0.0 };
         assert!((h - expect).abs() < 1e-12, "bin {k}: {h}");
     }
     // 5–95 % of 60 particles, 3 a column (nearest rank, ranks 3 and 56 of 0–59): the
@@ -57,9 +59,12 @@ fn a_flat_layer_is_all_deposit_three_particles_thick() {
 fn a_heap_has_its_triangle_profile() {
     // Column i holds 10 − |i − 20| particles for |i − 20| < 10: a triangle 10 high.
     let f = frame(&|i, j| (j as i64) < 10 - (i as i64 - 20).abs(), 0.0);
-    let s = deposit_state(&f, D0, 0.4);
+    let s = deposit_state(&f, D0, 0.4, 2650.0);
+    // Bin k holds columns 2k and 2k + 1: their mean height.
+    let column = |i: i64| (10 - (i - 20).abs()).max(0) as f64;
     for (k, h) in s.thickness.iter().enumerate() {
-        let n = (10 - (k as i64 - 20).abs()).max(0) as f64;
+        let k = k as i64;
+        let n = 0.5 * (column(2 * k) + column(2 * k + 1));
         assert!((h - n * D0).abs() < 1e-12, "bin {k}: {h} vs {}", n * D0);
     }
     assert!((s.centroid.unwrap() - 0.205).abs() < 1e-12);
@@ -69,7 +74,7 @@ fn a_heap_has_its_triangle_profile() {
 #[test]
 fn a_cloud_in_mid_water_is_all_suspended_and_turbid_water_is_measured() {
     let f = frame(&|i, j| (15..25).contains(&i) && (8..12).contains(&j), 0.02);
-    let s = deposit_state(&f, D0, 0.4);
+    let s = deposit_state(&f, D0, 0.4, 2650.0);
     assert_eq!(s.solids, 40);
     assert_eq!(s.suspended_fraction, 1.0);
     assert_eq!(s.footprint, None);
@@ -84,11 +89,67 @@ fn a_cloud_above_a_layer_but_not_touching_it_stays_suspended() {
         &|i, j| (10..30).contains(&i) && (j < 2 || (4..6).contains(&j)),
         0.0,
     );
-    let s = deposit_state(&f, D0, 0.4);
+    let s = deposit_state(&f, D0, 0.4, 2650.0);
     assert_eq!(s.solids, 80);
     assert!((s.suspended_fraction - 0.5).abs() < 1e-12);
     // With row 3 filled too the cloud touches the layer and is deposit.
     let f = frame(&|i, j| (10..30).contains(&i) && j < 6, 0.0);
-    let s = deposit_state(&f, D0, 0.4);
+    let s = deposit_state(&f, D0, 0.4, 2650.0);
     assert_eq!(s.suspended_fraction, 0.0);
+}
+
+/// The physical measures: a cloud of 40 solids in mid-water, rows 8–11 (all above 2 cm),
+/// and a layer of 60 on the bed (rows 0–2: row 2's centres at 2.5 cm are above 2 cm).
+/// Mass ρ_s d0² a particle; the windows 10 cm wide, solids over fluid particles in them
+/// above 2 cm (18 rows of 10 columns each).
+#[test]
+fn the_suspension_is_a_mass_above_a_fixed_height_and_concentrations_in_fixed_windows() {
+    let f = frame(
+        &|i, j| ((15..25).contains(&i) && (8..12).contains(&j)) || ((10..30).contains(&i) && j < 3),
+        0.0,
+    );
+    let s = deposit_state(&f, D0, 0.4, 2650.0).suspension;
+    let particle = 2650.0 * D0 * D0;
+    assert!((s.mass - 60.0 * particle).abs() < 1e-12, "{}", s.mass);
+    assert!((s.mass_fraction - 60.0 / 100.0).abs() < 1e-12);
+    assert_eq!(s.turbidity.len(), 4);
+    // Window 1 (columns 10–19): the cloud's columns 15–19 (20 solids) and the layer's
+    // row 2 in columns 10–19 (10): 30 of 180. Window 2 the same; windows 0 and 3 none.
+    let expect = [0.0, 30.0 / 180.0, 30.0 / 180.0, 0.0];
+    for (c, e) in s.turbidity.iter().zip(expect) {
+        assert!((c - e).abs() < 1e-12, "{:?}", s.turbidity);
+    }
+    assert!((s.turbidity_max() - 30.0 / 180.0).abs() < 1e-12);
+}
+
+/// The same sediment at two spacings gives the same physical measures: a solid block
+/// 10 × 4 cm at 6–10 cm height, at d0 = 1 cm and 0.5 cm.
+#[test]
+fn the_physical_measures_do_not_depend_on_d0() {
+    let at = |d0: f64| {
+        let n = (0.4 / d0).round() as usize;
+        let m = (0.2 / d0).round() as usize;
+        let mut f = Frame::empty(0.5, 50);
+        for i in 0..n {
+            for j in 0..m {
+                let p = DVec2::new((i as f64 + 0.5) * d0, (j as f64 + 0.5) * d0);
+                let s = (0.15..0.25).contains(&p.x) && (0.06..0.10).contains(&p.y);
+                f.pos.push(p);
+                f.kind.push(if s { Kind::Solid } else { Kind::Liquid });
+                f.concentration.push(if s { 1.0 } else { 0.0 });
+            }
+        }
+        let k = f.pos.len();
+        f.vel = vec![DVec2::ZERO; k];
+        f.pressure = vec![0.0; k];
+        f.free_surface = vec![false; k];
+        f.number_density = vec![0.0; k];
+        deposit_state(&f, d0, 0.4, 2650.0).suspension
+    };
+    let (a, b) = (at(0.01), at(0.005));
+    assert!((a.mass - 2650.0 * 0.1 * 0.04).abs() < 1e-9, "{}", a.mass);
+    assert!((a.mass - b.mass).abs() < 1e-9);
+    for (x, y) in a.turbidity.iter().zip(&b.turbidity) {
+        assert!((x - y).abs() < 1e-12, "{:?} {:?}", a.turbidity, b.turbidity);
+    }
 }

@@ -4,7 +4,9 @@
 //! ([`super::Engineering`], [`super::BottomSurge`]) read a profile along x; a dump in 3-D
 //! spreads over the bed in every direction, so these read the plane of the bed.
 
-use super::deposit::{deposit, spread_of, suspended_fraction, water_concentration};
+use super::deposit::{
+    Suspension, deposit, spread_of, suspended_fraction, suspension, water_concentration,
+};
 use super::lock_fronts::outermost;
 use crate::solver::Kind;
 use crate::stream::{Frame, RunHeader};
@@ -90,6 +92,8 @@ pub struct BedAreaState {
     pub suspended_fraction: f64,
     /// Mean solid concentration c of eq. (22) over the liquid particles.
     pub water_concentration: f64,
+    /// The suspension in physical measures ([`suspension`]; its mass in kg).
+    pub suspension: Suspension,
     /// The bottom surge's reach from the tank's vertical centre line in each of the
     /// [`REACH_DIRECTIONS`] (m): over the solids within [`SURGE_LAYER_D0`] d0 of the bed
     /// whose bearing lies within 22.5° of the direction, the farthest less the
@@ -102,8 +106,8 @@ pub struct BedAreaState {
 }
 
 /// The bed-area numbers of one frame of a tank `tank` (width, height, breadth) with
-/// particle spacing `d0` and its bed at y = 0.
-pub fn bed_area_state(f: &Frame<DVec3>, d0: f64, tank: DVec3) -> BedAreaState {
+/// particle spacing `d0` and its bed at y = 0, solids of density `density_solid`.
+pub fn bed_area_state(f: &Frame<DVec3>, d0: f64, tank: DVec3, density_solid: f64) -> BedAreaState {
     let flag = deposit(f, d0, 0.0);
     let mut map = BedMap::empty(d0, tank.x, tank.z);
     let (mut xs, mut zs) = (Vec::new(), Vec::new());
@@ -132,6 +136,7 @@ pub fn bed_area_state(f: &Frame<DVec3>, d0: f64, tank: DVec3) -> BedAreaState {
         solids,
         suspended_fraction: suspended_fraction(solids, deposited),
         water_concentration: water_concentration(f),
+        suspension: suspension(f, d0, density_solid, tank.x),
         reach: surge_reach(f, d0, tank),
         run_up: run_up(f, d0, tank),
     }
@@ -195,6 +200,7 @@ fn run_up(f: &Frame<DVec3>, d0: f64, tank: DVec3) -> [Option<f64>; 4] {
 pub struct BedArea {
     d0: f64,
     tank: DVec3,
+    density_solid: f64,
     record: BedAreaRecord,
 }
 
@@ -233,6 +239,12 @@ pub struct BedAreaRecord {
     pub max_thickness_m: f64,
     pub suspended_fraction: Option<f64>,
     pub water_concentration: Option<f64>,
+    /// At the last frame: the solids' mass above the fixed height
+    /// ([`super::SUSPENDED_ABOVE_M`]), in kg and over all the solids', and the most turbid
+    /// window's concentration ([`Suspension`]).
+    pub suspended_mass_kg: Option<f64>,
+    pub suspended_mass_fraction: Option<f64>,
+    pub turbidity_max: Option<f64>,
     /// The surge's reach by direction at the last frame (empty before the bed contact).
     pub reach: Vec<DirectionalReach>,
     /// Over the run.
@@ -240,22 +252,24 @@ pub struct BedAreaRecord {
 }
 
 impl BedArea {
-    /// For a tank `tank` (width, height, breadth) with particle spacing `d0`.
-    pub fn new(d0: f64, tank: DVec3) -> Self {
+    /// For a tank `tank` (width, height, breadth) with particle spacing `d0`, solids of
+    /// density `density_solid`.
+    pub fn new(d0: f64, tank: DVec3, density_solid: f64) -> Self {
         Self {
             d0,
             tank,
+            density_solid,
             record: BedAreaRecord::default(),
         }
     }
 
     pub fn for_run(header: &RunHeader<DVec3>) -> Self {
-        Self::new(header.d0(), header.tank)
+        Self::new(header.d0(), header.tank, header.params.density_solid)
     }
 
     /// Reads one frame and returns its state.
     pub fn observe(&mut self, f: &Frame<DVec3>) -> BedAreaState {
-        let s = bed_area_state(f, self.d0, self.tank);
+        let s = bed_area_state(f, self.d0, self.tank, self.density_solid);
         let r = &mut self.record;
         if r.bed_impact_s.is_none()
             && (0..f.pos.len()).any(|i| f.kind[i] == Kind::Solid && f.pos[i].y < self.d0)
@@ -273,6 +287,9 @@ impl BedArea {
         r.max_thickness_m = s.map.max();
         r.suspended_fraction = Some(s.suspended_fraction);
         r.water_concentration = Some(s.water_concentration);
+        r.suspended_mass_kg = Some(s.suspension.mass);
+        r.suspended_mass_fraction = Some(s.suspension.mass_fraction);
+        r.turbidity_max = Some(s.suspension.turbidity_max());
         r.reach = s.reach.map_or(Vec::new(), |reach| {
             (0..REACH_DIRECTIONS)
                 .map(|k| DirectionalReach {

@@ -67,25 +67,118 @@ pub fn deposit<V: Vector>(frame: &Frame<V>, d0: f64, bed_y: f64) -> Vec<bool> {
     flag
 }
 
+/// Width of the deposit's thickness bins along the bed (m): a physical length, so that the
+/// profile is the same quantity at any d0 (d0 must divide it, or a bin holds a varying
+/// number of particle columns).
+pub const BED_BIN_M: f64 = 0.02;
+
+/// Height above the bed (m) over which solids count as suspended in the mass measures:
+/// the paper's points A–C sit there, inside the layer that flows along the bed.
+pub const SUSPENDED_ABOVE_M: f64 = 0.02;
+
+/// Width along x of the fixed windows (m) whose solids' concentration is the turbidity:
+/// columns of the water from [`SUSPENDED_ABOVE_M`] to the top, across the tank's breadth
+/// in 3-D.
+pub const TURBIDITY_WINDOW_M: f64 = 0.10;
+
 /// What the deposit and the suspension of one frame come to.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DepositState {
     pub time: f64,
-    /// Solid thickness on a d0 grid along the bed, bins [x0 + k d0, x0 + (k+1) d0):
-    /// the deposited solids' area per bed length (m), n_k d0² / d0 = n_k d0. Divide by a
-    /// packing fraction for a bulk thickness.
+    /// Solid thickness in bins [k b, (k+1) b) along the bed, b = [`BED_BIN_M`]: the
+    /// deposited solids' area per bed length (m), n_k d0² / b. Divide by a packing
+    /// fraction for a bulk thickness.
     pub thickness: Vec<f64>,
     /// The x range holding 5–95 % of the deposited solids (nearest-rank quantiles of their
     /// x), their centroid and standard deviation (m); `None` without a deposit.
     pub footprint: Option<[f64; 2]>,
     pub centroid: Option<f64>,
     pub spread: Option<f64>,
-    /// Solid particles, and the fraction of them not in the deposit.
+    /// Solid particles, and the fraction of them not in the deposit (a count of particles:
+    /// it depends on d0, since the deposit is found by particle contacts).
     pub solids: usize,
     pub suspended_fraction: f64,
-    /// Mean solid concentration c of eq. (22) over the liquid particles: the water's
-    /// turbidity.
+    /// Mean solid concentration c of eq. (22) over the liquid particles (a per-particle
+    /// mean over the viscous radius: it depends on d0).
     pub water_concentration: f64,
+    /// The suspension in physical measures ([`suspension`]).
+    pub suspension: Suspension,
+}
+
+/// The solids in suspension by measures that do not depend on d0: masses above a fixed
+/// height, concentrations over fixed windows.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Suspension {
+    /// The solid mass more than [`SUSPENDED_ABOVE_M`] above the bed: kg per metre of the
+    /// tank's breadth in 2-D (ρ_s d0² a particle), kg in 3-D (ρ_s d0³).
+    pub mass: f64,
+    /// That mass over all the solids' mass.
+    pub mass_fraction: f64,
+    /// Solid volume concentration in each window [k w, (k+1) w) along x above
+    /// [`SUSPENDED_ABOVE_M`], w = [`TURBIDITY_WINDOW_M`]: the window's solid particles
+    /// over its fluid particles (each stands for d0^D of volume); 0 for an empty window.
+    pub turbidity: Vec<f64>,
+}
+
+impl Suspension {
+    /// The most turbid window's concentration.
+    pub fn turbidity_max(&self) -> f64 {
+        self.turbidity.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// The number of windows of `bin` (m) across `width` (m).
+pub fn bins_of(width: f64, bin: f64) -> usize {
+    (width / bin).round().max(1.0) as usize
+}
+
+/// The centres of the windows of `bin` across `width` (m).
+pub fn bin_centres(width: f64, bin: f64) -> Vec<f64> {
+    (0..bins_of(width, bin))
+        .map(|k| (k as f64 + 0.5) * bin)
+        .collect()
+}
+
+/// The suspension of `frame` over a bed at y = 0, `width` wide, solids of density
+/// `density_solid` (kg/m³).
+pub fn suspension<V: Vector>(
+    frame: &Frame<V>,
+    d0: f64,
+    density_solid: f64,
+    width: f64,
+) -> Suspension {
+    use crate::solver::Kind;
+    let particle_mass = density_solid * d0.powi(V::DIM as i32);
+    let windows = bins_of(width, TURBIDITY_WINDOW_M);
+    let (mut solid_in, mut fluid_in) = (vec![0usize; windows], vec![0usize; windows]);
+    let (mut above, mut solids) = (0usize, 0usize);
+    for (p, &k) in frame.pos.iter().zip(&frame.kind) {
+        if !k.is_fluid() {
+            continue;
+        }
+        let solid = k == Kind::Solid;
+        solids += usize::from(solid);
+        if p.y() <= SUSPENDED_ABOVE_M {
+            continue;
+        }
+        above += usize::from(solid);
+        let w = ((p.x() / TURBIDITY_WINDOW_M).floor().max(0.0) as usize).min(windows - 1);
+        fluid_in[w] += 1;
+        solid_in[w] += usize::from(solid);
+    }
+    Suspension {
+        mass: above as f64 * particle_mass,
+        mass_fraction: if solids > 0 {
+            above as f64 / solids as f64
+        } else {
+            0.0
+        },
+        turbidity: solid_in
+            .iter()
+            .zip(&fluid_in)
+            .map(|(&s, &f)| if f > 0 { s as f64 / f as f64 } else { 0.0 })
+            .collect(),
+    }
 }
 
 /// The 5–95 % range (nearest-rank quantiles), the mean and the standard deviation of the
@@ -102,23 +195,19 @@ pub(crate) fn spread_of(v: &mut [f64]) -> Option<([f64; 2], f64, f64)> {
     Some(([q(0.05), q(0.95)], m, var.sqrt()))
 }
 
-/// The bins of the thickness profile: one per d0 of the bed's width.
-pub(crate) fn bed_bins(width: f64, d0: f64) -> usize {
-    (width / d0).round().max(1.0) as usize
-}
-
-/// The deposit state of `frame` on a bed from x = 0 to `width` at y = 0.
-pub fn deposit_state(frame: &Frame, d0: f64, width: f64) -> DepositState {
+/// The deposit state of `frame` on a bed from x = 0 to `width` at y = 0, solids of density
+/// `density_solid`.
+pub fn deposit_state(frame: &Frame, d0: f64, width: f64, density_solid: f64) -> DepositState {
     use crate::solver::Kind;
     let flag = deposit(frame, d0, 0.0);
-    let bins = bed_bins(width, d0);
+    let bins = bins_of(width, BED_BIN_M);
     let mut thickness = vec![0.0; bins];
     let mut xs: Vec<f64> = Vec::new();
     for (i, &f) in flag.iter().enumerate() {
         if f {
             let x = frame.pos[i].x;
-            let k = ((x / d0).floor().max(0.0) as usize).min(bins - 1);
-            thickness[k] += d0;
+            let k = ((x / BED_BIN_M).floor().max(0.0) as usize).min(bins - 1);
+            thickness[k] += d0 * d0 / BED_BIN_M;
             xs.push(x);
         }
     }
@@ -136,6 +225,7 @@ pub fn deposit_state(frame: &Frame, d0: f64, width: f64) -> DepositState {
         solids,
         suspended_fraction: suspended_fraction(solids, xs.len()),
         water_concentration: water_concentration(frame),
+        suspension: suspension(frame, d0, density_solid, width),
     }
 }
 

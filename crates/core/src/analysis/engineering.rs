@@ -1,6 +1,6 @@
 //! The engineering numbers of a run: deposit, suspension, bed impact and run-up.
 
-use super::deposit::{DepositState, bed_bins, deposit_state};
+use super::deposit::{BED_BIN_M, DepositState, TURBIDITY_WINDOW_M, bin_centres, deposit_state};
 use crate::stream::Frame;
 
 /// The engineering numbers of a run, frame by frame: the deposit and suspension
@@ -9,6 +9,7 @@ use crate::stream::Frame;
 pub struct Engineering {
     d0: f64,
     width: f64,
+    density_solid: f64,
     record: EngineeringRecord,
 }
 
@@ -24,6 +25,12 @@ pub struct EngineeringRecord {
     pub spread_m: Option<f64>,
     pub suspended_fraction: Option<f64>,
     pub water_concentration: Option<f64>,
+    /// At the last frame: the solids' mass above the fixed height
+    /// ([`super::SUSPENDED_ABOVE_M`]), in kg per metre of breadth and over all the solids',
+    /// and the most turbid window's concentration ([`super::Suspension`]).
+    pub suspended_mass_kg_per_m: Option<f64>,
+    pub suspended_mass_fraction: Option<f64>,
+    pub turbidity_max: Option<f64>,
     /// The highest liquid particle within 2 d0 of each end wall over the run (m above the
     /// bed): the surface's run-up.
     pub run_up_left_m: Option<f64>,
@@ -35,6 +42,7 @@ impl Engineering {
         Self {
             d0: header.d0(),
             width: header.tank.x,
+            density_solid: header.params.density_solid,
             record: EngineeringRecord::default(),
         }
     }
@@ -42,7 +50,7 @@ impl Engineering {
     /// Reads one frame and returns its deposit state.
     pub fn observe(&mut self, f: &Frame) -> DepositState {
         use crate::solver::Kind;
-        let s = deposit_state(f, self.d0, self.width);
+        let s = deposit_state(f, self.d0, self.width, self.density_solid);
         let r = &mut self.record;
         if r.bed_impact_s.is_none()
             && (0..f.pos.len()).any(|i| f.kind[i] == Kind::Solid && f.pos[i].y < self.d0)
@@ -68,6 +76,9 @@ impl Engineering {
         r.spread_m = s.spread;
         r.suspended_fraction = Some(s.suspended_fraction);
         r.water_concentration = Some(s.water_concentration);
+        r.suspended_mass_kg_per_m = Some(s.suspension.mass);
+        r.suspended_mass_fraction = Some(s.suspension.mass_fraction);
+        r.turbidity_max = Some(s.suspension.turbidity_max());
         s
     }
 
@@ -75,10 +86,13 @@ impl Engineering {
         &self.record
     }
 
-    /// The d0 grid of the thickness profile: each bin's centre (m).
+    /// The thickness profile's bins ([`BED_BIN_M`]): each one's centre (m).
     pub fn bin_centres(&self) -> Vec<f64> {
-        (0..bed_bins(self.width, self.d0))
-            .map(|k| (k as f64 + 0.5) * self.d0)
-            .collect()
+        bin_centres(self.width, BED_BIN_M)
+    }
+
+    /// The turbidity's windows ([`TURBIDITY_WINDOW_M`]): each one's centre (m).
+    pub fn window_centres(&self) -> Vec<f64> {
+        bin_centres(self.width, TURBIDITY_WINDOW_M)
     }
 }

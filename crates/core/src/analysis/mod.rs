@@ -50,7 +50,10 @@ pub use bed_area::{
     RUN_UP_BAND_D0, SURGE_LAYER_D0, WALLS, WallRunUp, bed_area_state,
 };
 pub use damped::{DampedFit, fit_damped_oscillation};
-pub use deposit::{DEPOSIT_CONTACT_D0, DepositState, deposit, deposit_state};
+pub use deposit::{
+    BED_BIN_M, DEPOSIT_CONTACT_D0, DepositState, SUSPENDED_ABOVE_M, Suspension, TURBIDITY_WINDOW_M,
+    bin_centres, deposit, deposit_state, suspension,
+};
 pub use eddies::{Eddy, EddyParams, EddySettings, Rotation, detect_eddies};
 pub use engineering::{Engineering, EngineeringRecord};
 pub use interface::{

@@ -88,6 +88,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../../assets/scenarios/floating-box-periodic-3d.toml"),
     ),
     (
+        "gotoh-fredsoe-2000-grains",
+        include_str!("../../../../assets/scenarios/gotoh-fredsoe-2000-grains.toml"),
+    ),
+    (
+        "settling-column",
+        include_str!("../../../../assets/scenarios/settling-column.toml"),
+    ),
+    (
         "gotoh-fredsoe-2000-3d",
         include_str!("../../../../assets/scenarios/gotoh-fredsoe-2000-3d.toml"),
     ),

@@ -16,6 +16,7 @@ pub mod paper_case;
 pub mod paper_convergence;
 pub mod quartz_front;
 pub mod rayleigh_taylor;
+pub mod settling_column;
 pub mod tank_at_rest;
 
 /// Every case.
@@ -31,6 +32,7 @@ pub const ALL: &[Case] = &[
     barge_rise::CASE,
     paper_case::CASE,
     paper_convergence::CASE,
+    settling_column::CASE,
     hydrostatic_3d::CASE,
     dam_break::CASE_3D,
     dam_break_periodic::CASE,

@@ -133,7 +133,7 @@ fn measure(sc: &Scenario, opts: &Options, label: &str, reach_at: f64) -> anyhow:
     let near =
         nearest_in_time(&surge.series, |p| p.0, reach_at).filter(|p| (p.0 - reach_at).abs() < 0.02);
     let last = run.frames.last().unwrap();
-    let deposit = deposit_state(last, d0, width);
+    let deposit = deposit_state(last, d0, width, sc.physics.density_solid);
     let nan = f64::NAN;
     Ok(Level {
         d0,
