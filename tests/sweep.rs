@@ -249,3 +249,25 @@ fn bad_derived_values_are_errors_naming_the_point_and_the_field() {
         assert!(msg.contains("sweep.toml"), "{msg:?}");
     }
 }
+
+/// A sweep over the grain size: `sediment.grain_diameter` adds the `[sediment]` table to
+/// the paper's file (which has none) and each point gets its grains and their settling.
+#[test]
+fn a_sweep_varies_the_grain_size() {
+    let dir = scratch("grains");
+    let sc = scenarios_of(
+        &dir,
+        "[grid]\n\"sediment.grain_diameter\" = [5.0e-5, 2.0e-4]\n",
+    );
+    let w: Vec<f64> = sc
+        .iter()
+        .map(|s| s.setup().params.grains.expect("grains").settling_velocity)
+        .collect();
+    assert_eq!(sc[0].sediment.as_ref().unwrap().grain_diameter, 5.0e-5);
+    assert_eq!(sc[1].sediment.as_ref().unwrap().grain_diameter, 2.0e-4);
+    // Ferguson & Church's natural grains: 2.1 and 23.2 mm/s.
+    assert!(
+        (w[0] - 2.1e-3).abs() < 0.05e-3 && (w[1] - 23.2e-3).abs() < 0.1e-3,
+        "{w:?}"
+    );
+}

@@ -45,6 +45,15 @@ pub const SPEED_REGRESSION: Criterion = Criterion {
     known_gap: None,
 };
 
+/// The other side of the regression bound: a column that does not settle.
+pub const SPEED_FLOOR: Criterion = Criterion {
+    quantity: "upper interface's settling speed over Richardson & Zaki's (lower regression bound)",
+    unit: "",
+    tolerance: Tolerance::AtLeast(0.5),
+    tolerance_source: "a regression bound: the suspension must settle (measured 1.18 at least); a scheme whose particles lock (constraint-projection reads 0.00) fails it",
+    known_gap: None,
+};
+
 /// The speed at d0 = 1 cm against that at 0.5 cm.
 pub const RESOLUTION: Criterion = Criterion {
     quantity: "interface speed at d0 = 1 cm against d0 = 0.5 cm",
@@ -169,6 +178,12 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
             );
             b.quantity = format!("{} (c = {c}, d0 = {d0})", b.quantity);
             readings.push(b);
+            let mut f = SPEED_FLOOR.check(
+                Reference::new(1.0, "Richardson & Zaki's speed"),
+                col.speed / rz,
+            );
+            f.quantity = format!("{} (c = {c}, d0 = {d0})", f.quantity);
+            readings.push(f);
             notes.push(format!(
                 "c = {c}, d0 = {d0} ({} particles): interface speed {:.4} m/s, {:.2} × Richardson & Zaki's {rz:.4}",
                 col.particles,
