@@ -70,7 +70,7 @@ pub(super) fn apply<V: Vector>(
             }
         })
         .collect();
-    // The rows: fluid particles with at least one drag partner, in index order.
+    // A particle's drag partners and each pair's K Δt.
     let coeff = &coeff;
     let partners = |i: usize| {
         let ci = coeff[i];
@@ -89,10 +89,16 @@ pub(super) fn apply<V: Vector>(
             (a > 0.0 && w > 0.0).then_some((j, a * w * dt))
         })
     };
+    // Each fluid particle's partners, found once: the rows are the particles with one at
+    // least, in index order.
+    let pairs: Vec<Vec<(usize, f64)>> = (0..n_fluid)
+        .into_par_iter()
+        .map(|i| partners(i).collect())
+        .collect();
     let mut row = vec![u32::MAX; n_fluid];
     let mut members = Vec::new();
     for (i, r) in row.iter_mut().enumerate() {
-        if partners(i).next().is_some() {
+        if !pairs[i].is_empty() {
             *r = members.len() as u32;
             members.push(i);
         }
@@ -104,9 +110,9 @@ pub(super) fn apply<V: Vector>(
     let rows: Vec<Vec<(usize, f64)>> = members
         .par_iter()
         .map(|&i| {
-            let mut entries: Vec<(usize, f64)> = Vec::new();
+            let mut entries: Vec<(usize, f64)> = Vec::with_capacity(pairs[i].len() + 1);
             let mut diagonal = p.density(kind[i]);
-            for (j, kdt) in partners(i) {
+            for &(j, kdt) in &pairs[i] {
                 diagonal += kdt;
                 entries.push((row[j] as usize, -kdt));
             }
