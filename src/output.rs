@@ -508,6 +508,13 @@ impl Consumer for SurgeLog {
     }
 }
 
+/// Writes one line of a series and flushes it, so that a run that stops keeps it.
+fn write_line(out: &mut BufWriter<File>, path: &Path, line: &str) -> anyhow::Result<()> {
+    let ctx = || format!("cannot write {}", path.display());
+    writeln!(out, "{line}").with_context(ctx)?;
+    out.flush().with_context(ctx)
+}
+
 /// `suspended.csv`'s columns, 2-D and 3-D: the particle counts (their suspended fraction
 /// by the deposit's contacts and the liquid particles' mean c, both d0-dependent), then
 /// the physical measures (`analysis::Suspension`): the solids' mass above the fixed
@@ -605,37 +612,28 @@ impl Consumer for DepositLog {
         for h in &s.thickness {
             let _ = write!(line, ",{h:.4}");
         }
-        let bed = self.dir.join("bed.csv");
-        writeln!(self.bed, "{line}").with_context(|| format!("cannot write {}", bed.display()))?;
-        self.bed
-            .flush()
-            .with_context(|| format!("cannot write {}", bed.display()))?;
-        let sus = self.dir.join("suspended.csv");
-        writeln!(
-            self.suspended,
-            "{}",
-            suspended_line(
-                f.time,
-                s.solids,
-                s.suspended_fraction,
-                s.water_concentration,
-                &s.suspension
-            )
-        )
-        .with_context(|| format!("cannot write {}", sus.display()))?;
-        self.suspended
-            .flush()
-            .with_context(|| format!("cannot write {}", sus.display()))?;
-        let tur = self.dir.join("turbidity.csv");
-        let mut line = format!("{:.6}", f.time);
+        write_line(&mut self.bed, &self.dir.join("bed.csv"), &line)?;
+        let suspended = suspended_line(
+            f.time,
+            s.solids,
+            s.suspended_fraction,
+            s.water_concentration,
+            &s.suspension,
+        );
+        write_line(
+            &mut self.suspended,
+            &self.dir.join("suspended.csv"),
+            &suspended,
+        )?;
+        let mut turbidity = format!("{:.6}", f.time);
         for c in &s.suspension.turbidity {
-            let _ = write!(line, ",{c:.6}");
+            let _ = write!(turbidity, ",{c:.6}");
         }
-        writeln!(self.turbidity, "{line}")
-            .with_context(|| format!("cannot write {}", tur.display()))?;
-        self.turbidity
-            .flush()
-            .with_context(|| format!("cannot write {}", tur.display()))
+        write_line(
+            &mut self.turbidity,
+            &self.dir.join("turbidity.csv"),
+            &turbidity,
+        )
     }
 }
 
@@ -698,12 +696,6 @@ impl BedAreaLog {
             last: None,
         })
     }
-
-    fn write_line(out: &mut BufWriter<File>, path: &Path, line: &str) -> anyhow::Result<()> {
-        let ctx = || format!("cannot write {}", path.display());
-        writeln!(out, "{line}").with_context(ctx)?;
-        out.flush().with_context(ctx)
-    }
 }
 
 impl Consumer<glam::DVec3> for BedAreaLog {
@@ -726,7 +718,7 @@ impl Consumer<glam::DVec3> for BedAreaLog {
             s.map.covered_area(),
             s.map.max()
         );
-        Self::write_line(&mut self.bed, &self.dir.join("bed.csv"), &bed)?;
+        write_line(&mut self.bed, &self.dir.join("bed.csv"), &bed)?;
         let suspended = suspended_line(
             f.time,
             s.solids,
@@ -734,7 +726,7 @@ impl Consumer<glam::DVec3> for BedAreaLog {
             s.water_concentration,
             &s.suspension,
         );
-        Self::write_line(
+        write_line(
             &mut self.suspended,
             &self.dir.join("suspended.csv"),
             &suspended,
@@ -743,12 +735,12 @@ impl Consumer<glam::DVec3> for BedAreaLog {
         for k in 0..crate::analysis::REACH_DIRECTIONS {
             let _ = write!(reach, ",{}", opt(s.reach.map(|r| r[k])));
         }
-        Self::write_line(&mut self.reach, &self.dir.join("surge_reach.csv"), &reach)?;
+        write_line(&mut self.reach, &self.dir.join("surge_reach.csv"), &reach)?;
         let mut run_up = format!("{:.6}", f.time);
         for r in s.run_up {
             let _ = write!(run_up, ",{}", opt(r));
         }
-        Self::write_line(&mut self.run_up, &self.dir.join("run_up.csv"), &run_up)?;
+        write_line(&mut self.run_up, &self.dir.join("run_up.csv"), &run_up)?;
         self.last = Some(s);
         Ok(())
     }
