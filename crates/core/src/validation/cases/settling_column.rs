@@ -79,8 +79,8 @@ const QUANTILES: [f64; 2] = [0.5, 0.75];
 /// The fit starts here (s): the start-up's transient has passed.
 const FIT_FROM: f64 = 0.5;
 
-/// The q-quantile (nearest rank) of the solids' heights in a frame.
-fn solid_quantile(f: &Frame, q: f64) -> f64 {
+/// The solids' heights in a frame, ascending.
+fn solid_heights(f: &Frame) -> Vec<f64> {
     let mut y: Vec<f64> = f
         .pos
         .iter()
@@ -89,6 +89,11 @@ fn solid_quantile(f: &Frame, q: f64) -> f64 {
         .map(|(p, _)| p.y)
         .collect();
     y.sort_by(f64::total_cmp);
+    y
+}
+
+/// The q-quantile (nearest rank) of ascending heights `y`.
+fn quantile(y: &[f64], q: f64) -> f64 {
     y[((q * (y.len() - 1) as f64).round() as usize).min(y.len() - 1)]
 }
 
@@ -126,24 +131,28 @@ fn column(base: &Scenario, c: f64, refine: u32, opts: &Options) -> anyhow::Resul
         .ok_or_else(|| anyhow::anyhow!("{label}: the scenario has no [sediment] grains"))?;
     let run = crate::simulation::Simulation::new(setup).run_collecting(opts.threads);
     completed(&run, &label)?;
+    // Each frame's solids sorted once, for every quantile read from them.
+    let heights: Vec<(f64, Vec<f64>)> = run
+        .frames
+        .iter()
+        .map(|f| (f.time, solid_heights(f)))
+        .collect();
     let speeds: Vec<f64> = QUANTILES
         .iter()
         .map(|&q| {
-            let series: Vec<(f64, f64)> = run
-                .frames
+            let series: Vec<(f64, f64)> = heights
                 .iter()
-                .filter(|f| f.time >= FIT_FROM - 1e-9)
-                .map(|f| (f.time, solid_quantile(f, q)))
+                .filter(|(t, _)| *t >= FIT_FROM - 1e-9)
+                .map(|(t, y)| (*t, quantile(y, q)))
                 .collect();
             -slope(&series)
         })
         .collect();
     Ok(Column {
         speed: speeds.iter().sum::<f64>() / speeds.len() as f64,
-        median: run
-            .frames
+        median: heights
             .iter()
-            .map(|f| (f.time, solid_quantile(f, 0.5)))
+            .map(|(t, y)| (*t, quantile(y, 0.5)))
             .collect(),
         grains,
         particles: run.frames[0].pos.len(),
@@ -217,12 +226,14 @@ fn run(opts: &Options) -> anyhow::Result<CaseOutput> {
             ));
         }
     }
+    // The grains as the runs have them (the file's; refining d0 does not change them).
+    let grains = base.sediment.as_ref().map(|s| (s, s.grains(&base.physics)));
     notes.push(format!(
         "grains: D = {} mm, w_s0 = {:.4} m/s ({}), n = {:.3}; the interface speed is the descent of the solids' 50 % and 75 % height quantiles, fitted from {FIT_FROM} s to the end",
-        base.sediment.as_ref().map_or(f64::NAN, |s| s.grain_diameter * 1e3),
-        base.setup().params.grains.map_or(f64::NAN, |g| g.settling_velocity),
-        base.sediment.as_ref().map_or("", |s| s.settling.name()),
-        base.setup().params.grains.map_or(f64::NAN, |g| g.hindrance_exponent),
+        grains.map_or(f64::NAN, |(s, _)| s.grain_diameter * 1e3),
+        grains.map_or(f64::NAN, |(_, g)| g.settling_velocity),
+        grains.map_or("", |(s, _)| s.settling.name()),
+        grains.map_or(f64::NAN, |(_, g)| g.hindrance_exponent),
     ));
     let end = base.time.end;
     lines.push(Line::new(
