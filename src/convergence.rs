@@ -96,18 +96,21 @@ pub fn run(opts: &ConvergenceOptions) -> anyhow::Result<ConvergenceTable> {
             );
         }
         let resumed = resume.is_some();
-        let report = headless::run(&RunOptions {
-            scenario: opts.scenario.clone(),
-            until: opts.until,
-            out: dir.clone(),
-            threads: opts.threads,
-            progress: opts.progress,
-            checkpoint_every: Some(0.1),
-            refine: (!resumed && k > 1).then_some(k),
-            resume,
-            stop: opts.stop.clone(),
-            ..Default::default()
-        })
+        let report = headless::run_plane(
+            &RunOptions {
+                scenario: opts.scenario.clone(),
+                until: opts.until,
+                out: dir.clone(),
+                threads: opts.threads,
+                progress: opts.progress,
+                checkpoint_every: Some(0.1),
+                refine: (!resumed && k > 1).then_some(k),
+                resume,
+                stop: opts.stop.clone(),
+                ..Default::default()
+            },
+            "convergence",
+        )
         .with_context(|| format!("refine {k}"))?;
         match &report.end.outcome {
             Outcome::Completed => {}

@@ -107,7 +107,7 @@ fn run_seed(opts: &EnsembleOptions, seed: u64) -> SeedResult {
         stop: opts.stop.clone(),
         ..Default::default()
     };
-    match headless::run(&run) {
+    match headless::run_plane(&run, "ensemble") {
         Ok(report) => result(RunResult::of(&report.end.outcome, resumed)),
         Err(e) => result(RunResult::failed(format!("{e:#}"))),
     }

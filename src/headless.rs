@@ -1,17 +1,17 @@
-//! `sediment-mps run`: a scenario headless, into an output folder, with a progress bar.
-//! The CLI is a thin layer over this.
+//! `sediment-mps run`: a scenario headless, into an output folder, with a progress bar,
+//! in the dimension the scenario has (one run path over [`Dimension`]). The CLI is a thin
+//! layer over this.
 
 use crate::checkpoint::{Checkpoint, CheckpointPlan};
+use crate::dimension::{Dimension, ExtraConsumer};
 use crate::output::{
-    BodyLog, DepositLog, ParticleFrames, PressureProbeLog, ProbeLog, StepLog, SummaryWriter,
-    SurgeLog, prepare_output_dir,
+    BodyLog, ParticleFrames, PressureProbeLog, ProbeLog, StepLog, SummaryWriter, prepare_output_dir,
 };
-use crate::rrd::{RrdOptions, RrdRecorder};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 use crate::solver::StepStats;
 use crate::space::Vector;
-use crate::stream::{Consumer, Frame, Outcome, RunEnd};
+use crate::stream::{Consumer, Outcome, RunEnd};
 use crate::vtk::VtkWriter;
 use crate::wiring::Wiring;
 use anyhow::{Context, bail};
@@ -55,12 +55,6 @@ pub struct RunOptions {
     pub scheme: Option<String>,
     /// Set from outside (Ctrl-C, SIGTERM) to stop the run cleanly.
     pub stop: Option<Arc<AtomicBool>>,
-}
-
-/// What a finished run hands back.
-pub struct RunReport {
-    pub end: Arc<RunEnd>,
-    pub simulation: Simulation,
 }
 
 /// Progress on stderr: a bar on a terminal, a line every tenth of the run elsewhere (CI logs).
@@ -123,185 +117,159 @@ impl ProgressLine {
     }
 }
 
-/// The probes' arrival and peak, one line each, at the end of a run.
-fn print_probes(probes: &crate::analysis::ProbeRecords) {
-    for r in probes.records() {
-        let arrival = match r.arrival_s {
-            Some(t) => format!("sediment from t = {t:.3} s"),
-            None => "no sediment".to_string(),
+/// A run's progress line, in either dimension (its summary prints the probes and the
+/// analyses at the end: [`SummaryWriter::reporting`]).
+struct Progress(ProgressLine);
+
+impl<V: Vector> Consumer<V> for Progress {
+    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
+        self.0.step(s);
+        Ok(())
+    }
+    fn on_frame(&mut self, _frame: &crate::stream::Frame<V>) -> anyhow::Result<()> {
+        Ok(())
+    }
+    fn on_end(&mut self, _end: &RunEnd<V>) -> anyhow::Result<()> {
+        self.0.finish();
+        Ok(())
+    }
+}
+
+/// What a finished run hands back.
+pub struct RunReport<V: Vector = DVec2> {
+    pub end: Arc<RunEnd<V>>,
+    pub simulation: Simulation<V>,
+}
+
+/// A finished run of either dimension.
+pub enum Report {
+    Plane(RunReport<DVec2>),
+    Space(RunReport<DVec3>),
+}
+
+impl Report {
+    pub fn outcome(&self) -> &Outcome {
+        match self {
+            Report::Plane(r) => &r.end.outcome,
+            Report::Space(r) => &r.end.outcome,
+        }
+    }
+
+    /// The one line a finished run prints: its steps, time and wall time.
+    pub fn end_line(&self) -> String {
+        let (steps, time, wall, ms) = match self {
+            Report::Plane(r) => (
+                r.end.steps,
+                r.end.time,
+                r.end.wall_seconds,
+                r.end.timings.ms_per_step,
+            ),
+            Report::Space(r) => (
+                r.end.steps,
+                r.end.time,
+                r.end.wall_seconds,
+                r.end.timings.ms_per_step,
+            ),
         };
-        eprintln!(
-            "probe {} (x = {:.3} m, y = {:.3} m): {arrival} (c ≥ {}), peak c = {:.3} at t = {:.3} s",
-            r.name,
-            r.x_m,
-            r.y_m,
-            crate::analysis::SEDIMENT_ARRIVAL_CONCENTRATION,
-            r.peak,
-            r.peak_time_s
-        );
+        format!("{steps} steps to t = {time:.4} s in {wall:.2} s wall time ({ms:.2} ms/step)")
     }
-}
 
-/// A 2-D run's progress, and at its end the probes' and the bottom surge's records.
-struct Progress {
-    line: ProgressLine,
-    probes: crate::analysis::ProbeRecords,
-    surge: crate::analysis::BottomSurge,
-}
+    /// What `figures` wrote for a run of this dimension ([`Dimension::FIGURES`]).
+    pub fn figures_written(&self) -> &'static str {
+        match self {
+            Report::Plane(_) => DVec2::FIGURES,
+            Report::Space(_) => DVec3::FIGURES,
+        }
+    }
 
-impl Progress {
-    fn new(t0: f64, t1: f64) -> Self {
-        Self {
-            line: ProgressLine::new(t0, t1),
-            probes: Default::default(),
-            surge: Default::default(),
+    /// The 2-D run, or an error for a 3-D one.
+    pub fn into_plane(self) -> anyhow::Result<RunReport<DVec2>> {
+        match self {
+            Report::Plane(r) => Ok(r),
+            Report::Space(_) => bail!("a 3-D run where a 2-D one was expected"),
         }
     }
 }
 
-impl Consumer for Progress {
-    fn on_start(&mut self, header: &crate::stream::RunHeader) -> anyhow::Result<()> {
-        self.surge = crate::analysis::BottomSurge::for_run(header);
-        Ok(())
-    }
-    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
-        self.line.step(s);
-        Ok(())
-    }
-    fn on_frame(&mut self, frame: &Frame) -> anyhow::Result<()> {
-        self.probes.observe(frame.time, &frame.probes);
-        self.surge.observe(frame);
-        Ok(())
-    }
-    fn on_end(&mut self, _end: &RunEnd) -> anyhow::Result<()> {
-        self.line.finish();
-        print_probes(&self.probes);
-        let s = self.surge.record();
-        if let Some(t) = s.bed_contact_s {
-            let m = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3}"));
-            eprintln!(
-                "bottom surge (solids within 2 d0 of the bed): from t = {t:.3} s; reach left {} m, right {} m; speed left {} m/s, right {} m/s; {}",
-                m(s.left_reach_m),
-                m(s.right_reach_m),
-                m(s.left_speed_m_s),
-                m(s.right_speed_m_s),
-                s.end_s.map_or("still running".to_string(), |e| format!(
-                    "ended at t = {e:.3} s"
-                ))
-            );
-        }
-        Ok(())
+/// The consumers a caller adds to a run, made for the dimension the scenario has once the
+/// output folder is known to be writable.
+pub trait Extras {
+    fn consumers<V: Dimension>(
+        self,
+        scenario: &Scenario,
+        setup: &crate::scenario::Setup<V>,
+    ) -> anyhow::Result<Vec<ExtraConsumer<V>>>;
+}
+
+/// No consumers beyond the run's own outputs.
+impl Extras for () {
+    fn consumers<V: Dimension>(
+        self,
+        _: &Scenario,
+        _: &crate::scenario::Setup<V>,
+    ) -> anyhow::Result<Vec<ExtraConsumer<V>>> {
+        Ok(Vec::new())
     }
 }
 
-/// A 3-D run's progress, and at its end the probes' records.
-struct Progress3d {
-    line: ProgressLine,
-    probes: crate::analysis::ProbeRecords,
+/// The figures `figures` draws ([`Dimension::figures`]), into `out`.
+pub struct Figures {
+    pub out: PathBuf,
+    pub frames_fps: Option<f64>,
 }
 
-impl Consumer<DVec3> for Progress3d {
-    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
-        self.line.step(s);
-        Ok(())
-    }
-    fn on_frame(&mut self, frame: &Frame<DVec3>) -> anyhow::Result<()> {
-        self.probes.observe(frame.time, &frame.probes);
-        Ok(())
-    }
-    fn on_end(&mut self, _end: &RunEnd<DVec3>) -> anyhow::Result<()> {
-        self.line.finish();
-        print_probes(&self.probes);
-        Ok(())
+impl Extras for Figures {
+    fn consumers<V: Dimension>(
+        self,
+        _: &Scenario,
+        _: &crate::scenario::Setup<V>,
+    ) -> anyhow::Result<Vec<ExtraConsumer<V>>> {
+        V::figures(&self.out, self.frames_fps)
     }
 }
 
 /// Loads the scenario, checks the output folder, runs, and writes `steps.csv`,
-/// `probes.csv`, `summary.json` and the final (or last good) state into `out`.
-pub fn run(opts: &RunOptions) -> anyhow::Result<RunReport> {
-    run_with(opts, |_, _| Ok(Vec::new()))
+/// `probes.csv`, `summary.json` and the final (or last good) state into `out`, with the
+/// series of the scenario's dimension ([`Dimension::attach_series`]), and what the
+/// options ask for: a Rerun recording, a VTK series, the particles of every frame and
+/// checkpoints, from which `--resume` continues bit for bit.
+pub fn run(opts: &RunOptions) -> anyhow::Result<Report> {
+    run_with(opts, ())
 }
 
-/// A consumer that a caller adds to a run, with its name for error messages.
-pub type ExtraConsumer = (&'static str, Box<dyn Consumer>);
+/// As [`run`], with more consumers on the stream (`extras`).
+pub fn run_with(opts: &RunOptions, extras: impl Extras) -> anyhow::Result<Report> {
+    Ok(match load(opts)? {
+        Loaded::Plane(run) => Report::Plane(run_loaded(run, opts, extras)?),
+        Loaded::Space(run) => Report::Space(run_loaded(run, opts, extras)?),
+    })
+}
 
-/// As [`run`], with more consumers on the stream: `extra` gets the scenario and the setup
-/// once the output folder is known to be writable.
-pub fn run_with(
+/// As [`run`], for a command whose other outputs read 2-D runs only (`command` names it
+/// in the error a 3-D scenario gets).
+pub fn run_plane(opts: &RunOptions, command: &str) -> anyhow::Result<RunReport<DVec2>> {
+    match load(opts)? {
+        Loaded::Plane(run) => run_loaded(run, opts, ()),
+        Loaded::Space(run) => match run.scenario.require_2d(&run.file, command) {
+            Err(e) => Err(e.into()),
+            Ok(()) => bail!("{command}: {} is not a 2-D scenario", run.file),
+        },
+    }
+}
+
+/// The one run path of both dimensions.
+fn run_loaded<V: Dimension>(
+    run: LoadedRun<V>,
     opts: &RunOptions,
-    extra: impl FnOnce(&Scenario, &crate::scenario::Setup) -> anyhow::Result<Vec<ExtraConsumer>>,
-) -> anyhow::Result<RunReport> {
-    let run = load::<DVec2>(opts)?;
-    let history = run.prepare_output(opts)?;
-    let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
-    let mut wiring = Wiring::new();
-    let (scenario, setup) = (&run.scenario, &run.setup);
-    attach_outputs(
-        &mut wiring,
-        opts,
-        &scenario.name,
-        &run.file,
-        threads,
-        history,
-    )?;
-    for (name, consumer) in extra(scenario, setup)? {
-        wiring.attach(name, consumer);
-    }
-    if opts.progress {
-        let progress = Progress::new(setup.state.time, setup.end_time);
-        wiring.attach("progress", Box::new(progress));
-    }
-    let (simulation, end) = run.spawn(opts, wiring)?;
-    Ok(RunReport { end, simulation })
-}
-
-/// Whether `opts` runs a 3-D scenario (`dimensions = 3`), or resumes a 3-D checkpoint.
-pub fn is_3d(opts: &RunOptions) -> anyhow::Result<bool> {
-    if let Some(path) = &opts.resume {
-        return Ok(crate::checkpoint::dimensions_of(path)? == 3);
-    }
-    let (text, file) = scenario_text(
-        &opts.scenario,
-        opts.seed,
-        opts.refine,
-        opts.scheme.as_deref(),
-    )?;
-    Ok(Scenario::from_toml(&text, &file)?.dimensions == 3)
-}
-
-/// `run` for a 3-D scenario: the same solver thread and stream as a 2-D run, in three
-/// dimensions, into `steps.csv`, `probes.csv`, `summary.json`, `final_state.csv` (or
-/// `last_good_state.csv`) and, with `--particles`, `particles/` (CSV with a z column), with
-/// `--vtk` a VTK series, with `--rrd` a Rerun recording (Points3D), and checkpoints as a
-/// 2-D run writes them (`--checkpoint-every`, and a last one when stopped), from which
-/// `--resume` continues bit for bit. The engineering numbers are read over the bed's area
-/// ([`crate::output::BedAreaLog`]: `bed.csv`, `suspended.csv`, `surge_reach.csv`,
-/// `run_up.csv`, `bed_map.csv`, `bed_map.png`); the eddies are tracked in the mid-plane by
-/// `figures`.
-pub fn run_3d(opts: &RunOptions) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
-    run_3d_with(opts, Vec::new)
-}
-
-/// A consumer of a 3-D run that a caller adds (the figures of its mid-plane, through
-/// [`crate::stream::MidPlane`]), with its name for error messages.
-pub type ExtraConsumer3d = (&'static str, Box<dyn Consumer<DVec3>>);
-
-/// As [`run_3d`], with more consumers on the stream.
-pub fn run_3d_with(
-    opts: &RunOptions,
-    extra: impl FnOnce() -> Vec<ExtraConsumer3d>,
-) -> anyhow::Result<Arc<RunEnd<DVec3>>> {
-    let run = load::<DVec3>(opts)?;
+    extras: impl Extras,
+) -> anyhow::Result<RunReport<V>> {
     let history = run.prepare_output(opts)?;
     let threads = opts.threads.unwrap_or_else(rayon::current_num_threads);
     let out = &opts.out;
     let resumed = history.is_some();
-    let mut wiring = Wiring::<DVec3>::new();
+    let mut wiring = Wiring::<V>::new();
     attach_series(&mut wiring, out, resumed)?;
-    let mut summary =
-        crate::output::Summary3dWriter::new(out, &run.scenario.name, &run.file, threads);
-    summary.resumed_from_s = history.as_ref().map(|h| h.resumed_at);
-    wiring.attach("summary.json", Box::new(summary));
+    V::attach_series(&mut wiring, out, resumed, &run.scenario.name)?;
     wiring.attach(
         "bodies.csv",
         Box::new(BodyLog::new(&out.join("bodies.csv"), resumed)),
@@ -310,21 +278,15 @@ pub fn run_3d_with(
         crate::figures::body_motion::FILE,
         Box::new(crate::figures::body_motion::BodyMotionFigure::new(out)),
     );
-    wiring.attach(
-        "bed-area series",
-        Box::new(crate::output::BedAreaLog::create(
-            out,
-            resumed,
-            &run.scenario.name,
-        )?),
-    );
+    let summary = SummaryWriter::<V, V::Analyses>::new(out, &run.scenario.name, &run.file, threads)
+        .reporting(opts.progress);
+    let summary = match history.as_ref() {
+        Some(h) => summary.with_history(h.clone()),
+        None => summary,
+    };
+    wiring.attach("summary.json", Box::new(summary));
     if let Some(path) = &opts.rrd {
-        let rrd = RrdOptions {
-            arrows: opts.rrd_arrows,
-            eddies: false,
-        };
-        let recorder = RrdRecorder::create_3d(path, rrd)?;
-        wiring.attach("Rerun recording", Box::new(recorder));
+        wiring.attach("Rerun recording", V::recorder(path, opts.rrd_arrows)?);
     }
     if let Some(dir) = &opts.vtk {
         wiring.attach(
@@ -336,17 +298,15 @@ pub fn run_3d_with(
         let writer = ParticleFrames::create(&out.join("particles"), history.as_ref())?;
         wiring.attach("particles/", Box::new(writer));
     }
-    for (name, consumer) in extra() {
+    for (name, consumer) in extras.consumers(&run.scenario, &run.setup)? {
         wiring.attach(name, consumer);
     }
     if opts.progress {
-        let progress = Progress3d {
-            line: ProgressLine::new(run.setup.state.time, run.setup.end_time),
-            probes: Default::default(),
-        };
+        let progress = Progress(ProgressLine::new(run.setup.state.time, run.setup.end_time));
         wiring.attach("progress", Box::new(progress));
     }
-    Ok(run.spawn(opts, wiring)?.1)
+    let (simulation, end) = run.spawn(opts, wiring)?;
+    Ok(RunReport { end, simulation })
 }
 
 /// The series every run writes in either dimension: `steps.csv`, `probes.csv` and
@@ -463,9 +423,15 @@ pub fn scenario_text(
     Ok((text, file))
 }
 
-/// The scenario and its setup in `V`'s dimensions (a 2-D load of a 3-D scenario is an error
-/// that says which commands run it), with the options' checkpoint and end time applied.
-fn load<V: Vector>(opts: &RunOptions) -> anyhow::Result<LoadedRun<V>> {
+/// A loaded run of the dimension its scenario (or checkpoint) has.
+enum Loaded {
+    Plane(LoadedRun<DVec2>),
+    Space(LoadedRun<DVec3>),
+}
+
+/// The scenario, parsed once, and its setup in the scenario's dimensions, with the
+/// options' checkpoint and end time applied.
+fn load(opts: &RunOptions) -> anyhow::Result<Loaded> {
     if opts.seed.is_some() && opts.resume.is_some() {
         bail!("--seed and --resume: a resumed run keeps the seeds it started with");
     }
@@ -475,119 +441,84 @@ fn load<V: Vector>(opts: &RunOptions) -> anyhow::Result<LoadedRun<V>> {
     if opts.scheme.is_some() && opts.resume.is_some() {
         bail!("--scheme and --resume: a resumed run keeps the scheme it started with");
     }
-    let (text, file, resumed) = match &opts.resume {
-        Some(path) => {
-            let ck = Checkpoint::<V>::load_in(path)?;
-            let label = format!(
-                "{} (from the checkpoint {})",
-                ck.scenario_file,
-                path.display()
-            );
-            (ck.scenario_toml, label, Some((ck.state, ck.end_time)))
-        }
-        None => {
-            let (text, file) = scenario_text(
-                &opts.scenario,
-                opts.seed,
-                opts.refine,
-                opts.scheme.as_deref(),
-            )?;
-            (text, file, None)
-        }
-    };
-    let scenario = Scenario::from_toml(&text, &file)?;
-    if V::DIM == 2 {
-        scenario.require_2d(&file, "this command")?;
-    }
-    let mut setup = scenario.setup_in::<V>();
-    let time_origin = setup.state.time;
-    if let Some((state, end_time)) = resumed {
-        setup.state = state;
-        setup.end_time = end_time;
-    }
-    if let Some(t) = opts.until {
-        if !(t.is_finite() && t > setup.state.time) {
-            bail!(
-                "--until {t}: must be later than the start time {} s",
-                setup.state.time
-            );
-        }
-        setup.end_time = t;
-    }
     if let Some(e) = opts.checkpoint_every
         && !(e.is_finite() && e > 0.0)
     {
         bail!("--checkpoint-every {e}: must be a positive number of seconds");
     }
-    Ok(LoadedRun {
-        text,
-        file,
-        scenario,
-        setup,
-        time_origin,
+    if let Some(path) = &opts.resume {
+        return Ok(match crate::checkpoint::dimensions_of(path)? {
+            3 => Loaded::Space(LoadedRun::resumed(path, opts)?),
+            _ => Loaded::Plane(LoadedRun::resumed(path, opts)?),
+        });
+    }
+    let (text, file) = scenario_text(
+        &opts.scenario,
+        opts.seed,
+        opts.refine,
+        opts.scheme.as_deref(),
+    )?;
+    let scenario = Scenario::from_toml(&text, &file)?;
+    Ok(match scenario.dimensions {
+        3 => Loaded::Space(LoadedRun::new(text, file, scenario, None, opts)?),
+        _ => Loaded::Plane(LoadedRun::new(text, file, scenario, None, opts)?),
     })
 }
 
-/// The files every headless run writes (steps.csv, probes.csv, summary.json; bodies.csv
-/// and body_motion.png where the scenario has bodies) and those the options ask for
-/// (Rerun, VTK, particle CSVs).
-fn attach_outputs(
-    wiring: &mut Wiring,
-    opts: &RunOptions,
-    name: &str,
-    file: &str,
-    threads: usize,
-    history: Option<crate::output::History>,
-) -> anyhow::Result<()> {
-    let out = &opts.out;
-    let resumed = history.is_some();
-    attach_series(wiring, out, resumed)?;
-    wiring.attach(
-        "bodies.csv",
-        Box::new(BodyLog::new(&out.join("bodies.csv"), resumed)),
-    );
-    wiring.attach(
-        "surge.csv",
-        Box::new(SurgeLog::create(&out.join("surge.csv"), resumed)?),
-    );
-    wiring.attach(
-        "bed.csv and suspended.csv",
-        Box::new(DepositLog::create(out, resumed)?),
-    );
-    wiring.attach(
-        crate::figures::body_motion::FILE,
-        Box::new(crate::figures::body_motion::BodyMotionFigure::new(out)),
-    );
-    wiring.attach(
-        "summary.json",
-        Box::new(match history.as_ref() {
-            Some(h) => SummaryWriter::new(out, name, file, threads).with_history(h.clone()),
-            None => SummaryWriter::new(out, name, file, threads),
-        }),
-    );
-    if let Some(path) = &opts.rrd {
-        let rrd = RrdOptions {
-            arrows: opts.rrd_arrows,
-            eddies: true,
-        };
-        wiring.attach("Rerun recording", Box::new(RrdRecorder::create(path, rrd)?));
-    }
-    if let Some(dir) = &opts.vtk {
-        wiring.attach(
-            "VTK series",
-            Box::new(VtkWriter::create(dir, history.as_ref())?),
+impl<V: Vector> LoadedRun<V> {
+    /// The run a checkpoint continues.
+    fn resumed(path: &Path, opts: &RunOptions) -> anyhow::Result<Self> {
+        let ck = Checkpoint::<V>::load_in(path)?;
+        let file = format!(
+            "{} (from the checkpoint {})",
+            ck.scenario_file,
+            path.display()
         );
+        let scenario = Scenario::from_toml(&ck.scenario_toml, &file)?;
+        Self::new(
+            ck.scenario_toml,
+            file,
+            scenario,
+            Some((ck.state, ck.end_time)),
+            opts,
+        )
     }
-    if opts.particle_frames {
-        let writer = ParticleFrames::create(&out.join("particles"), history.as_ref())?;
-        wiring.attach("particles/", Box::new(writer));
+
+    fn new(
+        text: String,
+        file: String,
+        scenario: Scenario,
+        resumed: Option<(crate::solver::State<V>, f64)>,
+        opts: &RunOptions,
+    ) -> anyhow::Result<Self> {
+        let mut setup = scenario.setup_in::<V>();
+        let time_origin = setup.state.time;
+        if let Some((state, end_time)) = resumed {
+            setup.state = state;
+            setup.end_time = end_time;
+        }
+        if let Some(t) = opts.until {
+            if !(t.is_finite() && t > setup.state.time) {
+                bail!(
+                    "--until {t}: must be later than the start time {} s",
+                    setup.state.time
+                );
+            }
+            setup.end_time = t;
+        }
+        Ok(LoadedRun {
+            text,
+            file,
+            scenario,
+            setup,
+            time_origin,
+        })
     }
-    Ok(())
 }
 
 /// The run's outcome as a process result: a failed run is an error.
-pub fn outcome_result<V>(end: &RunEnd<V>, out: &std::path::Path) -> anyhow::Result<()> {
-    match &end.outcome {
+pub fn outcome_result(outcome: &Outcome, out: &std::path::Path) -> anyhow::Result<()> {
+    match outcome {
         Outcome::Completed => Ok(()),
         Outcome::Stopped { reason } => bail!(
             "run stopped: {reason}; outputs written so far are in {}",

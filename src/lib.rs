@@ -19,6 +19,7 @@ pub use sediment_mps_core::{
 pub use sediment_mps_render as render;
 
 pub mod convergence;
+pub mod dimension;
 pub mod ensemble;
 pub mod figures;
 pub mod headless;

@@ -602,26 +602,9 @@ fn run(args: RunArgs) -> anyhow::Result<()> {
         particle_frames: particles,
         ..run_options(scenario, &out, flags)
     };
-    if headless::is_3d(&opts)? {
-        let end = headless::run_3d(&opts)?;
-        report_end(&end, &out);
-        return headless::outcome_result(&end, &out);
-    }
     let report = headless::run(&opts)?;
-    report_end(&report.end, &out);
-    headless::outcome_result(&report.end, &out)
-}
-
-/// The one line a finished run prints.
-fn report_end<V>(end: &sediment_mps::stream::RunEnd<V>, out: &std::path::Path) {
-    eprintln!(
-        "{} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step); outputs in {}",
-        end.steps,
-        end.time,
-        end.wall_seconds,
-        end.timings.ms_per_step,
-        out.display()
-    );
+    eprintln!("{}; outputs in {}", report.end_line(), out.display());
+    headless::outcome_result(report.outcome(), &out)
 }
 
 /// `--jobs N`, or one per core.
@@ -853,49 +836,24 @@ fn figures(args: FiguresArgs) -> anyhow::Result<()> {
             o
         });
     let opts = run_options(scenario, &out, flags);
-    if headless::is_3d(&opts)? {
-        // A 3-D run's figures are its mid-plane's, drawn as a 2-D run's are.
-        let spec = sediment_mps::figures::FigureSpec::paper(out.clone(), frames);
-        let collector = sediment_mps::figures::FigureCollector::new(spec)?;
-        let views = sediment_mps::figures::View3dFigures::new(&out, frames)?;
-        let end = headless::run_3d_with(&opts, || {
-            let plane = sediment_mps::stream::MidPlane::new(Box::new(collector));
-            vec![
-                ("figures of the mid-plane", Box::new(plane) as _),
-                ("3-D views", Box::new(views) as _),
-            ]
-        })?;
-        eprintln!(
-            "{} steps to t = {:.4} s in {:.2} s wall time; figures of the mid-plane and data in {}",
-            end.steps,
-            end.time,
-            end.wall_seconds,
-            out.display()
-        );
-        return headless::outcome_result(&end, &out);
-    }
     for opts in std::iter::once(opts).chain(beside) {
         let dir = opts.out.clone();
-        let report = headless::run_with(&opts, |_, _| {
-            let spec = sediment_mps::figures::FigureSpec::paper(dir.clone(), frames);
-            Ok(vec![(
-                "figures",
-                Box::new(sediment_mps::figures::FigureCollector::new(spec)?) as _,
-            )])
-        })?;
-        let end = &report.end;
+        let figures = headless::Figures {
+            out: dir.clone(),
+            frames_fps: frames,
+        };
+        let report = headless::run_with(&opts, figures)?;
         eprintln!(
-            "{} steps to t = {:.4} s in {:.2} s wall time; figures and data in {}{}",
-            end.steps,
-            end.time,
-            end.wall_seconds,
+            "{}; {} in {}{}",
+            report.end_line(),
+            report.figures_written(),
             dir.display(),
             opts.scheme
                 .as_ref()
                 .map(|s| format!(" (scheme {s})"))
                 .unwrap_or_default()
         );
-        headless::outcome_result(end, &dir)?;
+        headless::outcome_result(report.outcome(), &dir)?;
     }
     Ok(())
 }

@@ -821,13 +821,16 @@ pub fn write_particles_csv<V: Vector>(path: &Path, f: &Frame<V>) -> anyhow::Resu
     out.flush().with_context(ctx)
 }
 
-/// What `summary.json` says of a run.
+/// What `summary.json` says of a run, in either dimension: the run itself, its particles,
+/// PPE and timings, its probes, and its dimension's analyses (`R`, flattened in: the 2-D
+/// [`PlaneRecord`] or the 3-D [`AreaRecord`]).
 #[derive(Serialize)]
-pub struct Summary<'a> {
+pub struct Summary<'a, R: Serialize> {
     pub program: &'static str,
     pub version: &'static str,
     pub scenario: &'a str,
     pub scenario_file: &'a str,
+    pub dimensions: usize,
     pub threads: usize,
     #[serde(flatten)]
     pub outcome: &'a Outcome,
@@ -842,16 +845,8 @@ pub struct Summary<'a> {
     pub probes: &'a [crate::analysis::ProbeRecord],
     /// Per wall pressure probe: its peak reading (Pa), when it came, and its mean.
     pub pressure_probes: &'a [crate::analysis::PressureProbeRecord],
-    /// The sediment along the bed: first contact, reach and speed on each side.
-    pub bottom_surge: crate::analysis::SurgeRecord,
-    /// The deposit, the suspension, the bed impact and the run-up at the end walls.
-    pub engineering: crate::analysis::EngineeringRecord,
-    /// Whether the paper's eddy pairs are found (A/A′ at 0.3 s, B/B′ in 0.6–0.8 s), by the
-    /// figures' eddy tracker about the tank's centre line.
-    pub paper_pairs: crate::analysis::PaperPairs,
-    /// The named eddies (A, A′, B, B′) of the frame nearest t = 0.3 s, the paper's first
-    /// snapshot of A/A′ (empty if the run has no frame within 0.02 s of it).
-    pub eddies_at_0_3_s: Vec<NamedEddy>,
+    #[serde(flatten)]
+    pub analyses: R,
     /// The process's peak resident memory so far (VmHWM, MiB; Linux only).
     pub peak_memory_mib: Option<f64>,
     /// For a run resumed into its own output folder: the time (s) it resumed at. The probes,
@@ -863,7 +858,123 @@ pub struct Summary<'a> {
     pub resumed_from_s: Option<f64>,
 }
 
-/// One eddy of [`Summary::eddies_at_0_3_s`].
+/// The analyses a run's summary makes of its frames, one kind per dimension.
+pub trait Analyses<V: Vector>: Default + Send + 'static {
+    /// What `summary.json` holds of them (flattened into [`Summary`]).
+    type Record: Serialize;
+    /// Set up for the run; a resumed run's `history` seeds what its series hold.
+    fn start(&mut self, header: &RunHeader<V>, history: Option<&History>);
+    fn observe(&mut self, f: &Frame<V>);
+    fn record(&self) -> Self::Record;
+    /// The lines a run with progress prints of them at its end.
+    fn report(record: &Self::Record) -> Vec<String>;
+}
+
+/// The 2-D analyses: the bottom surge, the deposit and suspension along the bed, and the
+/// figures' eddy tracker about the tank's centre line.
+#[derive(Default)]
+pub struct PlaneAnalyses {
+    surge: BottomSurge,
+    engineering: Engineering,
+    /// The eddy detection and tracking of the figures, with the tank's size, its axis and d0.
+    eddies: Option<(EddySettings, DVec2, EddyTracker, f64, f64)>,
+}
+
+/// What `summary.json` says of a 2-D run's analyses ([`PlaneAnalyses`]).
+#[derive(Serialize)]
+pub struct PlaneRecord {
+    /// The sediment along the bed: first contact, reach and speed on each side.
+    pub bottom_surge: crate::analysis::SurgeRecord,
+    /// The deposit, the suspension, the bed impact and the run-up at the end walls.
+    pub engineering: crate::analysis::EngineeringRecord,
+    /// Whether the paper's eddy pairs are found (A/A′ at 0.3 s, B/B′ in 0.6–0.8 s), by the
+    /// figures' eddy tracker about the tank's centre line.
+    pub paper_pairs: crate::analysis::PaperPairs,
+    /// The named eddies (A, A′, B, B′) of the frame nearest t = 0.3 s, the paper's first
+    /// snapshot of A/A′ (empty if the run has no frame within 0.02 s of it).
+    pub eddies_at_0_3_s: Vec<NamedEddy>,
+}
+
+impl Analyses<DVec2> for PlaneAnalyses {
+    type Record = PlaneRecord;
+    fn start(&mut self, header: &RunHeader, history: Option<&History>) {
+        self.surge = BottomSurge::for_run(header);
+        if let Some(h) = history {
+            self.surge.series = h.surge.clone();
+        }
+        self.engineering = Engineering::for_run(header);
+        let (settings, upper) = EddySettings::for_run(header);
+        let tracker = EddyTracker::new(settings.tracking);
+        self.eddies = Some((settings, upper, tracker, 0.5 * header.tank.x, header.d0()));
+    }
+    fn observe(&mut self, f: &Frame) {
+        self.surge.observe(f);
+        self.engineering.observe(f);
+        if let Some((settings, upper, tracker, ..)) = &mut self.eddies {
+            tracker.push(f.time, settings.detect(f, *upper));
+        }
+    }
+    fn record(&self) -> PlaneRecord {
+        PlaneRecord {
+            bottom_surge: self.surge.record(),
+            engineering: self.engineering.record().clone(),
+            paper_pairs: self
+                .eddies
+                .as_ref()
+                .map(|(_, _, tracker, axis, d0)| paper_pairs(tracker, *axis, *d0))
+                .unwrap_or_default(),
+            eddies_at_0_3_s: self
+                .eddies
+                .as_ref()
+                .map(|(_, _, tracker, ..)| named_eddies_at(tracker, 0.3, 0.02))
+                .unwrap_or_default(),
+        }
+    }
+    fn report(record: &PlaneRecord) -> Vec<String> {
+        let s = &record.bottom_surge;
+        let Some(t) = s.bed_contact_s else {
+            return Vec::new();
+        };
+        let m = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3}"));
+        vec![format!(
+            "bottom surge (solids within 2 d0 of the bed): from t = {t:.3} s; reach left {} m, right {} m; speed left {} m/s, right {} m/s; {}",
+            m(s.left_reach_m),
+            m(s.right_reach_m),
+            m(s.left_speed_m_s),
+            m(s.right_speed_m_s),
+            s.end_s.map_or("still running".to_string(), |e| format!(
+                "ended at t = {e:.3} s"
+            ))
+        )]
+    }
+}
+
+/// What `summary.json` says of a 3-D run's analyses: the deposit over the bed's area, the
+/// suspension, the surge's reach by direction and the run-up at each side wall.
+#[derive(Serialize)]
+pub struct AreaRecord {
+    pub engineering: crate::analysis::BedAreaRecord,
+}
+
+impl Analyses<glam::DVec3> for BedArea {
+    type Record = AreaRecord;
+    fn start(&mut self, header: &RunHeader<glam::DVec3>, _history: Option<&History>) {
+        *self = BedArea::for_run(header);
+    }
+    fn observe(&mut self, f: &Frame<glam::DVec3>) {
+        BedArea::observe(self, f);
+    }
+    fn record(&self) -> AreaRecord {
+        AreaRecord {
+            engineering: BedArea::record(self).clone(),
+        }
+    }
+    fn report(_record: &AreaRecord) -> Vec<String> {
+        Vec::new()
+    }
+}
+
+/// One eddy of [`PlaneRecord::eddies_at_0_3_s`].
 #[derive(Serialize, Clone, Debug)]
 pub struct NamedEddy {
     pub name: &'static str,
@@ -913,29 +1024,29 @@ pub struct Counts {
 }
 
 /// At the end: `summary.json`, and the particles of the last state (`final_state.csv`) or,
-/// for a failed run, of the last good one (`last_good_state.csv`).
-pub struct SummaryWriter {
+/// for a failed run, of the last good one (`last_good_state.csv`); `A` makes the
+/// dimension's analyses.
+pub struct SummaryWriter<V: Vector, A: Analyses<V>> {
     pub dir: PathBuf,
     pub scenario: String,
     pub scenario_file: String,
     pub threads: usize,
-    last_frame: Option<Arc<Frame>>,
+    last_frame: Option<Arc<Frame<V>>>,
     counts: Counts,
     iter_sum: u64,
     iter_max: usize,
     steps: u64,
     probes: crate::analysis::ProbeRecords,
     pressure_probes: crate::analysis::PressureProbeRecords,
-    surge: BottomSurge,
-    engineering: Engineering,
-    /// The eddy detection and tracking of the figures, with the tank's size, its axis and d0.
-    eddies: Option<(EddySettings, DVec2, EddyTracker, f64, f64)>,
+    analyses: A,
     /// What the first part of a resumed run wrote, to seed the records at the start.
     history: Option<History>,
     resumed_from_s: Option<f64>,
+    /// Print the probes' and the analyses' lines on stderr at the end.
+    report: bool,
 }
 
-impl SummaryWriter {
+impl<V: Vector, A: Analyses<V>> SummaryWriter<V, A> {
     pub fn new(dir: &Path, scenario: &str, scenario_file: &str, threads: usize) -> Self {
         Self {
             dir: dir.to_path_buf(),
@@ -949,11 +1060,10 @@ impl SummaryWriter {
             steps: 0,
             probes: Default::default(),
             pressure_probes: Default::default(),
-            surge: BottomSurge::default(),
-            engineering: Engineering::default(),
-            eddies: None,
+            analyses: A::default(),
             history: None,
             resumed_from_s: None,
+            report: false,
         }
     }
 
@@ -964,18 +1074,26 @@ impl SummaryWriter {
         self.history = Some(history);
         self
     }
+
+    /// At the end, also print the probes' arrivals and peaks and the analyses' lines.
+    pub fn reporting(mut self, report: bool) -> Self {
+        self.report = report;
+        self
+    }
 }
 
-impl Consumer for SummaryWriter {
-    fn on_start(&mut self, header: &RunHeader) -> anyhow::Result<()> {
-        self.surge = BottomSurge::for_run(header);
-        self.engineering = Engineering::for_run(header);
+impl<V: Vector, A: Analyses<V>> Consumer<V> for SummaryWriter<V, A> {
+    fn on_start(&mut self, header: &RunHeader<V>) -> anyhow::Result<()> {
+        self.counts = Counts {
+            liquid: header.liquid,
+            solid: header.solid,
+            wall: header.wall,
+        };
         self.pressure_probes =
             crate::analysis::PressureProbeRecords::for_probes(&header.pressure_probes);
-        let (settings, upper) = EddySettings::for_run(header);
-        let tracker = EddyTracker::new(settings.tracking);
-        self.eddies = Some((settings, upper, tracker, 0.5 * header.tank.x, header.d0()));
-        if let Some(h) = self.history.take() {
+        let history = self.history.take();
+        self.analyses.start(header, history.as_ref());
+        if let Some(h) = history {
             for &(_, iterations) in &h.steps {
                 self.iter_sum += iterations as u64;
                 self.iter_max = self.iter_max.max(iterations);
@@ -1001,7 +1119,6 @@ impl Consumer for SummaryWriter {
             for s in &h.pressures {
                 self.pressure_probes.observe(s);
             }
-            self.surge.series = h.surge;
         }
         Ok(())
     }
@@ -1020,22 +1137,19 @@ impl Consumer for SummaryWriter {
         self.steps += 1;
         Ok(())
     }
-    fn on_frame(&mut self, f: &Frame) -> anyhow::Result<()> {
+    fn on_frame(&mut self, f: &Frame<V>) -> anyhow::Result<()> {
         self.last_frame = Some(Arc::new(f.clone()));
         self.probes.observe(f.time, &f.probes);
-        self.surge.observe(f);
-        self.engineering.observe(f);
-        if let Some((settings, upper, tracker, ..)) = &mut self.eddies {
-            tracker.push(f.time, settings.detect(f, *upper));
-        }
+        self.analyses.observe(f);
         Ok(())
     }
-    fn on_end(&mut self, end: &RunEnd) -> anyhow::Result<()> {
+    fn on_end(&mut self, end: &RunEnd<V>) -> anyhow::Result<()> {
         let summary = Summary {
             program: env!("CARGO_PKG_NAME"),
             version: env!("CARGO_PKG_VERSION"),
             scenario: &self.scenario,
             scenario_file: &self.scenario_file,
+            dimensions: V::DIM,
             threads: self.threads,
             outcome: &end.outcome,
             steps: end.steps,
@@ -1047,149 +1161,43 @@ impl Consumer for SummaryWriter {
             timings: &end.timings,
             probes: self.probes.records(),
             pressure_probes: self.pressure_probes.records(),
-            bottom_surge: self.surge.record(),
-            engineering: self.engineering.record().clone(),
-            paper_pairs: self
-                .eddies
-                .as_ref()
-                .map(|(_, _, tracker, axis, d0)| paper_pairs(tracker, *axis, *d0))
-                .unwrap_or_default(),
-            eddies_at_0_3_s: self
-                .eddies
-                .as_ref()
-                .map(|(_, _, tracker, ..)| named_eddies_at(tracker, 0.3, 0.02))
-                .unwrap_or_default(),
+            analyses: self.analyses.record(),
             peak_memory_mib: peak_memory_mib(),
             resumed_from_s: self.resumed_from_s,
         };
-        write_summary_and_state(&self.dir, &summary, end, self.last_frame.as_deref())
-    }
-}
-
-/// What `summary.json` says of a 3-D run: the run itself, its particles, PPE and timings,
-/// and its probes (the 2-D analyses of [`Summary`] are not made in 3-D yet).
-#[derive(Serialize)]
-pub struct Summary3d<'a> {
-    pub program: &'static str,
-    pub version: &'static str,
-    pub scenario: &'a str,
-    pub scenario_file: &'a str,
-    pub dimensions: u32,
-    pub threads: usize,
-    #[serde(flatten)]
-    pub outcome: &'a Outcome,
-    pub steps: u64,
-    pub end_time_s: f64,
-    pub wall_seconds: f64,
-    pub particles: Counts,
-    pub ppe_iterations_mean: f64,
-    pub ppe_iterations_max: usize,
-    pub timings: &'a crate::pipeline::TimingReport,
-    pub probes: &'a [crate::analysis::ProbeRecord],
-    /// Per wall pressure probe: its peak reading (Pa), when it came, and its mean.
-    pub pressure_probes: &'a [crate::analysis::PressureProbeRecord],
-    /// The deposit over the bed's area, the suspension, the surge's reach by direction
-    /// and the run-up at each side wall.
-    pub engineering: &'a crate::analysis::BedAreaRecord,
-    pub peak_memory_mib: Option<f64>,
-    /// For a run resumed into its own output folder: the time (s) it resumed at; the
-    /// summary covers the resumed part (the series files cover the whole run).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub resumed_from_s: Option<f64>,
-}
-
-/// At the end of a 3-D run: `summary.json` ([`Summary3d`]) and the particles of the last
-/// state (`final_state.csv`) or, for a failed run, of the last good one
-/// (`last_good_state.csv`), with a z column.
-pub struct Summary3dWriter {
-    dir: PathBuf,
-    scenario: String,
-    scenario_file: String,
-    threads: usize,
-    last_frame: Option<Arc<Frame<glam::DVec3>>>,
-    counts: Counts,
-    iter_sum: u64,
-    iter_max: usize,
-    steps: u64,
-    probes: crate::analysis::ProbeRecords,
-    pressure_probes: crate::analysis::PressureProbeRecords,
-    area: BedArea,
-    /// Where a resumed run started ([`Summary3d::resumed_from_s`]).
-    pub resumed_from_s: Option<f64>,
-}
-
-impl Summary3dWriter {
-    pub fn new(dir: &Path, scenario: &str, scenario_file: &str, threads: usize) -> Self {
-        Self {
-            dir: dir.to_path_buf(),
-            scenario: scenario.to_string(),
-            scenario_file: scenario_file.to_string(),
-            threads,
-            last_frame: None,
-            counts: Counts::default(),
-            iter_sum: 0,
-            iter_max: 0,
-            steps: 0,
-            probes: Default::default(),
-            pressure_probes: Default::default(),
-            area: BedArea::default(),
-            resumed_from_s: None,
+        if self.report {
+            for line in probe_lines(&self.probes) {
+                eprintln!("{line}");
+            }
+            for line in A::report(&summary.analyses) {
+                eprintln!("{line}");
+            }
         }
+        write_summary_and_state(&self.dir, &summary, end, self.last_frame.as_deref())
     }
 }
 
-impl Consumer<glam::DVec3> for Summary3dWriter {
-    fn on_start(&mut self, header: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
-        self.area = BedArea::for_run(header);
-        self.pressure_probes =
-            crate::analysis::PressureProbeRecords::for_probes(&header.pressure_probes);
-        self.counts = Counts {
-            liquid: header.liquid,
-            solid: header.solid,
-            wall: header.wall,
-        };
-        Ok(())
-    }
-    fn on_pressures(&mut self, s: &PressureSample) -> anyhow::Result<()> {
-        self.pressure_probes.observe(s);
-        Ok(())
-    }
-    fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
-        self.iter_sum += s.ppe_iterations as u64;
-        self.iter_max = self.iter_max.max(s.ppe_iterations);
-        self.steps += 1;
-        Ok(())
-    }
-    fn on_frame(&mut self, f: &Frame<glam::DVec3>) -> anyhow::Result<()> {
-        self.probes.observe(f.time, &f.probes);
-        self.area.observe(f);
-        self.last_frame = Some(Arc::new(f.clone()));
-        Ok(())
-    }
-    fn on_end(&mut self, end: &RunEnd<glam::DVec3>) -> anyhow::Result<()> {
-        let summary = Summary3d {
-            program: env!("CARGO_PKG_NAME"),
-            version: env!("CARGO_PKG_VERSION"),
-            scenario: &self.scenario,
-            scenario_file: &self.scenario_file,
-            dimensions: 3,
-            threads: self.threads,
-            outcome: &end.outcome,
-            steps: end.steps,
-            end_time_s: end.time,
-            wall_seconds: end.wall_seconds,
-            particles: self.counts,
-            ppe_iterations_mean: self.iter_sum as f64 / self.steps.max(1) as f64,
-            ppe_iterations_max: self.iter_max,
-            timings: &end.timings,
-            probes: self.probes.records(),
-            pressure_probes: self.pressure_probes.records(),
-            engineering: self.area.record(),
-            peak_memory_mib: peak_memory_mib(),
-            resumed_from_s: self.resumed_from_s,
-        };
-        write_summary_and_state(&self.dir, &summary, end, self.last_frame.as_deref())
-    }
+/// The probes' arrival and peak, one line each.
+fn probe_lines(probes: &crate::analysis::ProbeRecords) -> Vec<String> {
+    probes
+        .records()
+        .iter()
+        .map(|r| {
+            let arrival = match r.arrival_s {
+                Some(t) => format!("sediment from t = {t:.3} s"),
+                None => "no sediment".to_string(),
+            };
+            format!(
+                "probe {} (x = {:.3} m, y = {:.3} m): {arrival} (c ≥ {}), peak c = {:.3} at t = {:.3} s",
+                r.name,
+                r.x_m,
+                r.y_m,
+                crate::analysis::SEDIMENT_ARRIVAL_CONCENTRATION,
+                r.peak,
+                r.peak_time_s
+            )
+        })
+        .collect()
 }
 
 /// Writes `summary` as `dir/summary.json`, then the particles of the last good state

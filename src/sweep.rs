@@ -281,15 +281,18 @@ pub fn run_point(out: &Path, id: usize, stop: Option<Arc<AtomicBool>>) -> RunRes
             .with_context(|| format!("cannot read {}", path.display()))?;
         let pr: PointRun = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a point's run file", path.display()))?;
-        let r = headless::run(&RunOptions {
-            scenario: dir.join(SCENARIO_FILE).display().to_string(),
-            until: pr.until,
-            out: dir.clone(),
-            threads: Some(1),
-            seed: pr.seed,
-            stop,
-            ..Default::default()
-        })?;
+        let r = headless::run_plane(
+            &RunOptions {
+                scenario: dir.join(SCENARIO_FILE).display().to_string(),
+                until: pr.until,
+                out: dir.clone(),
+                threads: Some(1),
+                seed: pr.seed,
+                stop,
+                ..Default::default()
+            },
+            "sweep",
+        )?;
         Ok(RunResult::of(&r.end.outcome, false))
     };
     run().unwrap_or_else(|e| record_failure(&dir, &e))

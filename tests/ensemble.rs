@@ -168,7 +168,7 @@ fn a_seeded_run_writes_a_scenario_copy_that_repeats_it() {
         ..Default::default()
     })
     .unwrap();
-    assert_eq!(report.end.outcome, Outcome::Completed);
+    assert_eq!(*report.outcome(), Outcome::Completed);
     let copy = std::fs::read_to_string(dir.join("scenario.toml")).unwrap();
     let expected = Scenario::reseed_text(builtin("gotoh-fredsoe-2000"), "paper", 5).unwrap();
     assert_eq!(copy, expected);

@@ -29,6 +29,8 @@ fn run(opts: RunOptions) -> headless::RunReport {
         ..opts
     })
     .unwrap()
+    .into_plane()
+    .unwrap()
 }
 
 fn bits(s: &sediment_mps::solver::State) -> Vec<u64> {

@@ -33,8 +33,8 @@ fn a_diverging_run_stops_with_step_time_and_cause_and_keeps_its_outputs() {
         ..Default::default()
     })
     .unwrap();
-    let Outcome::Failed { step, time, error } = &report.end.outcome else {
-        panic!("expected a failure, got {:?}", report.end.outcome)
+    let Outcome::Failed { step, time, error } = report.outcome() else {
+        panic!("expected a failure, got {:?}", report.outcome())
     };
     assert!(
         *time < 3.0 && *step > 10,
@@ -56,7 +56,7 @@ fn a_diverging_run_stops_with_step_time_and_cause_and_keeps_its_outputs() {
         .any(|c| error.contains(c)),
         "no cause in {error}"
     );
-    let msg = headless::outcome_result(&report.end, &out)
+    let msg = headless::outcome_result(report.outcome(), &out)
         .unwrap_err()
         .to_string();
     assert!(msg.contains("last_good_state.csv"), "{msg}");
