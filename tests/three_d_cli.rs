@@ -315,10 +315,21 @@ fn a_resumed_3d_run_is_bit_identical_to_a_straight_one() {
         let b = std::fs::read(parts.join(name)).unwrap();
         assert!(a == b, "{name} differs after the resume");
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(parts.join("summary.json")).unwrap())
-            .unwrap();
+    let read = |dir: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    };
+    let (summary, whole) = (read(&parts), read(&straight));
     assert!((summary["resumed_from_s"].as_f64().unwrap() - 0.01).abs() < 1e-3);
+    // The summary covers the whole run where its series do: the PPE iterations and the
+    // probes are seeded from the first part's steps.csv and probes.csv.
+    for key in [
+        "ppe_iterations_mean",
+        "ppe_iterations_max",
+        "probes",
+        "dimensions",
+    ] {
+        assert_eq!(summary[key], whole[key], "{key}");
+    }
 }
 
 /// `figures` of a 3-D run draws its mid-plane as a 2-D run's figures (the layer nearest
