@@ -214,6 +214,11 @@ struct ValidateArgs {
     /// --out's validation.json.
     #[arg(long, conflicts_with_all = ["update", "cases", "quick", "scheme", "sets"])]
     rewrite: bool,
+    /// Fail where a case or a reading ranks below its verdict in this earlier
+    /// validation.json of the same mode (pass > known gap > fail > error), e.g. a pass
+    /// that became a known gap: captures/validation-quick/validation.json for --quick.
+    #[arg(long, value_name = "FILE", conflicts_with = "rewrite")]
+    baseline: Option<PathBuf>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -563,6 +568,11 @@ fn validate(args: ValidateArgs) -> anyhow::Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = args.threads.unwrap_or((cores / args.jobs).max(1));
     anyhow::ensure!(threads >= 1, "--threads must be 1 or more");
+    let baseline = args
+        .baseline
+        .as_deref()
+        .map(sediment_mps::validate::read_report)
+        .transpose()?;
     let report = validate(&ValidateOptions {
         cases: Options {
             mode: if args.quick { Mode::Quick } else { Mode::Full },
@@ -588,6 +598,18 @@ fn validate(args: ValidateArgs) -> anyhow::Result<()> {
         report.failures,
         args.out.join("report.md").display()
     );
+    if let Some(baseline) = &baseline {
+        let found = sediment_mps::validate::regressions(baseline, &report)?;
+        anyhow::ensure!(
+            found.is_empty(),
+            "{} regression(s) against {}:\n{}",
+            found.len(),
+            args.baseline
+                .as_ref()
+                .map_or(String::new(), |p| p.display().to_string()),
+            found.join("\n")
+        );
+    }
     Ok(())
 }
 

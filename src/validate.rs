@@ -257,6 +257,84 @@ pub fn write_report(out: &Path, report: &Report) -> anyhow::Result<()> {
     std::fs::write(&md, markdown(report)).with_context(|| format!("cannot write {}", md.display()))
 }
 
+/// A verdict's rank: pass > known gap > fail > error; a reading that is only reported
+/// is not judged.
+fn rank(s: Status) -> Option<u8> {
+    match s {
+        Status::Pass => Some(3),
+        Status::KnownGap => Some(2),
+        Status::Fail => Some(1),
+        Status::Error => Some(0),
+        Status::Reported => None,
+    }
+}
+
+/// Reads a `validation.json` to compare a run against ([`regressions`]).
+pub fn read_report(path: &Path) -> anyhow::Result<Report> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--baseline: cannot read {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("--baseline: {} is not a validation report", path.display()))
+}
+
+/// Where `report` ranks below `baseline`, one line each: a case whose verdict is lower
+/// than the baseline's, and a reading (found by its case, its quantity and which of the
+/// case's readings of that quantity it is) whose verdict is lower, such as a pass that
+/// became a known gap. Cases that only one of the two ran are not compared; the two must
+/// be of the same mode.
+pub fn regressions(baseline: &Report, report: &Report) -> anyhow::Result<Vec<String>> {
+    anyhow::ensure!(
+        baseline.mode == report.mode,
+        "--baseline: the baseline is a {:?} report and this run is {:?}",
+        baseline.mode,
+        report.mode
+    );
+    let lower = |now: Status, then: Status| match (rank(now), rank(then)) {
+        (Some(a), Some(b)) => a < b,
+        _ => false,
+    };
+    let mut found = Vec::new();
+    for case in &report.cases {
+        let Some(then) = baseline.cases.iter().find(|c| c.id == case.id) else {
+            continue;
+        };
+        if lower(case.status, then.status) {
+            found.push(format!(
+                "{}: {} (the baseline: {})",
+                case.id,
+                case.status.text(),
+                then.status.text()
+            ));
+        }
+        for (k, r) in case.readings.iter().enumerate() {
+            let nth = case.readings[..k]
+                .iter()
+                .filter(|o| o.quantity == r.quantity)
+                .count();
+            let Some(b) = then
+                .readings
+                .iter()
+                .filter(|o| o.quantity == r.quantity)
+                .nth(nth)
+            else {
+                continue;
+            };
+            if lower(r.status, b.status) {
+                found.push(format!(
+                    "{}: {}: {} (measured {}; the baseline: {}, measured {})",
+                    case.id,
+                    r.quantity,
+                    r.status.text(),
+                    r.measured,
+                    b.status.text(),
+                    b.measured
+                ));
+            }
+        }
+    }
+    Ok(found)
+}
+
 /// Writes `report.md`, `summary-table.md` and the plots again from `out`'s
 /// `validation.json`, without running a case.
 pub fn rewrite(out: &Path) -> anyhow::Result<Report> {

@@ -325,3 +325,41 @@ fn update_reruns_the_named_cases_and_keeps_the_others() {
     let err = String::from_utf8_lossy(&full.stderr);
     assert!(err.contains("--quick") && err.contains("full run"), "{err}");
 }
+
+/// `--baseline`: a run ranks against an earlier report reading by reading; the committed
+/// full report against itself has no regression, one pass turned into a known gap is
+/// exactly one, named by its case and quantity, and reports of different modes are not
+/// compared.
+#[test]
+fn a_pass_that_becomes_a_known_gap_is_a_regression_against_the_baseline() {
+    use sediment_mps::validate::{read_report, regressions};
+    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("captures/validation/validation.json");
+    let baseline = read_report(&committed).unwrap();
+    let mut now = read_report(&committed).unwrap();
+    assert!(regressions(&baseline, &now).unwrap().is_empty());
+    let (case, reading) = now
+        .cases
+        .iter_mut()
+        .find_map(|c| {
+            let id = c.id.clone();
+            c.readings
+                .iter_mut()
+                .find(|r| r.status == validation::Status::Pass)
+                .map(|r| (id, r))
+        })
+        .expect("a passing reading");
+    reading.status = validation::Status::KnownGap;
+    let quantity = reading.quantity.clone();
+    let found = regressions(&baseline, &now).unwrap();
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert!(
+        found[0].starts_with(&format!("{case}: {quantity}: known gap")),
+        "{found:?}"
+    );
+    // Better than the baseline is no regression.
+    let improved = regressions(&now, &baseline).unwrap();
+    assert!(improved.is_empty(), "{improved:?}");
+    now.mode = validation::Mode::Quick;
+    assert!(regressions(&baseline, &now).is_err());
+}
