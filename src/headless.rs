@@ -245,6 +245,55 @@ pub fn run_with(opts: &RunOptions, extras: impl Extras) -> anyhow::Result<Report
     })
 }
 
+/// `figures`: the run of `opts` with its figures ([`Figures`]) into `opts.out` and, for
+/// the paper's case as it ships (`paper_case`, neither resumed nor put under a scheme)
+/// while the default scheme is not the paper's, the same case under the default scheme
+/// beside it in `out/default-scheme/` (without the recordings asked for: they are the
+/// shipped run's), so that the two can be compared. Each run with the options it ran
+/// with; a run that fails stops the list there.
+pub fn figures(
+    opts: RunOptions,
+    frames_fps: Option<f64>,
+    paper_case: bool,
+) -> anyhow::Result<Vec<(Report, RunOptions)>> {
+    use crate::scenario::scheme::{DEFAULT_SCHEME, PAPER_SCHEME};
+    let beside = (paper_case
+        && opts.resume.is_none()
+        && opts.scheme.is_none()
+        && DEFAULT_SCHEME != PAPER_SCHEME)
+        .then(|| RunOptions {
+            out: opts.out.join("default-scheme"),
+            scheme: Some(DEFAULT_SCHEME.into()),
+            rrd: None,
+            vtk: None,
+            scenario: opts.scenario.clone(),
+            until: opts.until,
+            threads: opts.threads,
+            progress: opts.progress,
+            particle_frames: opts.particle_frames,
+            rrd_arrows: opts.rrd_arrows,
+            checkpoint_every: opts.checkpoint_every,
+            resume: None,
+            seed: opts.seed,
+            refine: opts.refine,
+            stop: opts.stop.clone(),
+        });
+    let mut ran = Vec::new();
+    for opts in std::iter::once(opts).chain(beside) {
+        let figures = Figures {
+            out: opts.out.clone(),
+            frames_fps,
+        };
+        let report = run_with(&opts, figures)?;
+        let failed = !matches!(report.outcome(), Outcome::Completed);
+        ran.push((report, opts));
+        if failed {
+            break;
+        }
+    }
+    Ok(ran)
+}
+
 /// As [`run`], for a command whose other outputs read 2-D runs only (`command` names it
 /// in the error a 3-D scenario gets).
 pub fn run_plane(opts: &RunOptions, command: &str) -> anyhow::Result<RunReport<DVec2>> {

@@ -843,39 +843,20 @@ fn figures(args: FiguresArgs) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    // The paper's case as it ships (its own scheme, the paper's) and, beside it in
-    // OUT/default-scheme/, under the default scheme, so that the two can be compared.
-    let beside = (scenario.is_none()
-        && flags.resume.is_none()
-        && flags.scheme.is_none()
-        && sediment_mps::scenario::scheme::DEFAULT_SCHEME
-            != sediment_mps::scenario::scheme::PAPER_SCHEME)
-        .then(|| {
-            let mut o = run_options(None, &out.join("default-scheme"), flags.clone());
-            o.scheme = Some(sediment_mps::scenario::scheme::DEFAULT_SCHEME.into());
-            // The recordings asked for are the shipped run's.
-            (o.rrd, o.vtk) = (None, None);
-            o
-        });
+    let paper_case = scenario.is_none();
     let opts = run_options(scenario, &out, flags);
-    for opts in std::iter::once(opts).chain(beside) {
-        let dir = opts.out.clone();
-        let figures = headless::Figures {
-            out: dir.clone(),
-            frames_fps: frames,
-        };
-        let report = headless::run_with(&opts, figures)?;
+    for (report, opts) in headless::figures(opts, frames, paper_case)? {
         eprintln!(
             "{}; {} in {}{}",
             report.end_line(),
             report.figures_written(),
-            dir.display(),
+            opts.out.display(),
             opts.scheme
                 .as_ref()
                 .map(|s| format!(" (scheme {s})"))
                 .unwrap_or_default()
         );
-        headless::outcome_result(report.outcome(), &dir)?;
+        headless::outcome_result(report.outcome(), &opts.out)?;
     }
     Ok(())
 }
