@@ -1,5 +1,6 @@
 //! `sediment-mps validate --quick` end to end: every benchmark case runs, none fails (a
-//! known gap of the model is reported as such), and the folder holds validation.json,
+//! known gap of the model is reported as such), none ranks below its verdict in the
+//! committed quick report (`captures/validation-quick/`), and the folder holds validation.json,
 //! report.md and one plot per case. The cases' criteria are the core's
 //! (`sediment_mps_core::validation::cases`): this test asks their verdict, it has no
 //! tolerance of its own.
@@ -19,6 +20,12 @@ fn validate_quick_runs_every_case_and_none_fails() {
     let run = Command::new(env!("CARGO_BIN_EXE_sediment-mps"))
         .args(["validate", "--quick", "--jobs", "2", "--quiet", "--out"])
         .arg(&out)
+        // Any case or reading below its verdict in the committed quick report fails.
+        .arg("--baseline")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/captures/validation-quick/validation.json"
+        ))
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&run.stderr);
