@@ -1,23 +1,34 @@
 #!/bin/bash
-# Back-to-back timing: ours (default time-step rule) and the peers, same dam break.
+# side_by_side.sh SCRATCH PEERS [BIN]
+#
+# The dam break timed back to back, in one sitting: sediment-mps (BIN, default
+# target/release/sediment-mps; the default scheme and time-step rule) and, through the
+# peers' run.sh (PEERS: the folder with ../shared/peers' build.sh and run.sh; SCRATCH:
+# where its build.sh put the binaries), DualSPHysics 5.4 Verlet three times each at
+# 6.25 mm to 0.5 s and 3.125 mm to 0.1 s, then polymps once at each. One line per run on
+# stdout, in run.sh's format; sediment-mps's wall_s is the solver's (summary.json).
 set -u
-S=/work/peers-scratch; P=/work/shared/peers; BIN=/work/main/target/release/sediment-mps
-OUT=$S/timing; mkdir -p $OUT
-ours() { # dp-label refine until
-  local d=$OUT/ours-$1-$4; rm -rf $d
-  local t0=$(date +%s.%N)
-  $BIN run /work/main/assets/scenarios/dam-break-benchmark.toml --refine $2 --until $3 --threads 2 --quiet --out $d 2>$d.err
-  local t1=$(date +%s.%N)
-  local steps=$(python3 -c "import json;print(json.load(open('$d/summary.json'))['steps'])")
-  local np=$(python3 -c "import json;c=json.load(open('$d/summary.json'))['particles'];print(c['liquid']+c['solid']+c['wall'])")
-  local wall=$(python3 -c "import json;print(json.load(open('$d/summary.json'))['wall_seconds'])")
-  echo "code=sediment-mps dp=$1 tmax=$3 particles=$np steps=$steps wall_s=$wall process_s=$(echo "$t1 - $t0" | bc) us_per_particle_step=$(python3 -c "print(1e6*$wall/($np*$steps))")"
+[ $# -ge 2 ] || { sed -n '2,9p' "$0" >&2; exit 2; }
+S=$1; P=$2; BIN=${3:-target/release/sediment-mps}
+HERE=$(cd "$(dirname "$0")/../.." && pwd)
+OUT=$S/timing; mkdir -p "$OUT"
+ours() { # dp refine until repeat
+  local d=$OUT/ours-$1-$4; rm -rf "$d"
+  "$BIN" run "$HERE/assets/scenarios/dam-break-benchmark.toml" --refine "$2" --until "$3" \
+    --threads 2 --quiet --out "$d" 2>"$d.err"
+  python3 - "$d/summary.json" "$1" "$3" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); c = s["particles"]
+n = c["liquid"] + c["solid"] + c["wall"]
+print(f"code=sediment-mps dp={sys.argv[2]} tmax={sys.argv[3]} particles={n} steps={s['steps']} "
+      f"wall_s={s['wall_seconds']} us_per_particle_step={1e6 * s['wall_seconds'] / (n * s['steps'])}")
+PY
 }
 for rep in 1 2 3; do
   ours 0.00625 1 0.5 $rep
-  $P/run.sh $S dsph-verlet 0.00625 0.5
+  "$P/run.sh" "$S" dsph-verlet 0.00625 0.5
   ours 0.003125 2 0.1 $rep
-  $P/run.sh $S dsph-verlet 0.003125 0.1
+  "$P/run.sh" "$S" dsph-verlet 0.003125 0.1
 done
-$P/run.sh $S polymps 0.00625 0.5
-$P/run.sh $S polymps 0.003125 0.1
+"$P/run.sh" "$S" polymps 0.00625 0.5
+"$P/run.sh" "$S" polymps 0.003125 0.1
