@@ -459,7 +459,8 @@ fn default_reorder_every() -> u32 {
 
 impl Params<glam::DVec3> {
     /// The parameters in the x–y plane (gravity and the domain without their z; no
-    /// bodies, which 3-D scenarios do not have): what a 2-D consumer of a 3-D run's
+    /// bodies: a 3-D run's bodies are logged and drawn from the 3-D stream itself, and the
+    /// mid-plane's consumers draw its particles): what a 2-D consumer of a 3-D run's
     /// mid-plane reads ([`crate::stream::MidPlane`]).
     pub fn in_plane(&self) -> Params {
         Params {
