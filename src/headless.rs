@@ -23,7 +23,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
     /// A scenario file, or the name of a built-in one.
     pub scenario: String,
@@ -157,21 +157,16 @@ impl Report {
 
     /// The one line a finished run prints: its steps, time and wall time.
     pub fn end_line(&self) -> String {
-        let (steps, time, wall, ms) = match self {
-            Report::Plane(r) => (
-                r.end.steps,
-                r.end.time,
-                r.end.wall_seconds,
-                r.end.timings.ms_per_step,
-            ),
-            Report::Space(r) => (
-                r.end.steps,
-                r.end.time,
-                r.end.wall_seconds,
-                r.end.timings.ms_per_step,
-            ),
-        };
-        format!("{steps} steps to t = {time:.4} s in {wall:.2} s wall time ({ms:.2} ms/step)")
+        fn line<V>(e: &RunEnd<V>) -> String {
+            format!(
+                "{} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step)",
+                e.steps, e.time, e.wall_seconds, e.timings.ms_per_step
+            )
+        }
+        match self {
+            Report::Plane(r) => line(&r.end),
+            Report::Space(r) => line(&r.end),
+        }
     }
 
     /// What `figures` wrote for a run of this dimension ([`Dimension::FIGURES`]).
@@ -266,17 +261,7 @@ pub fn figures(
             scheme: Some(DEFAULT_SCHEME.into()),
             rrd: None,
             vtk: None,
-            scenario: opts.scenario.clone(),
-            until: opts.until,
-            threads: opts.threads,
-            progress: opts.progress,
-            particle_frames: opts.particle_frames,
-            rrd_arrows: opts.rrd_arrows,
-            checkpoint_every: opts.checkpoint_every,
-            resume: None,
-            seed: opts.seed,
-            refine: opts.refine,
-            stop: opts.stop.clone(),
+            ..opts.clone()
         });
     let mut ran = Vec::new();
     for opts in std::iter::once(opts).chain(beside) {

@@ -544,6 +544,7 @@ fn profile(args: ProfileArgs) -> anyhow::Result<()> {
 }
 
 fn validate(args: ValidateArgs) -> anyhow::Result<()> {
+    use anyhow::Context as _;
     use sediment_mps::validate::{ValidateOptions, validate};
     use sediment_mps_core::validation::{Mode, Options};
     if args.rewrite {
@@ -571,7 +572,7 @@ fn validate(args: ValidateArgs) -> anyhow::Result<()> {
     let baseline = args
         .baseline
         .as_deref()
-        .map(sediment_mps::validate::read_report)
+        .map(|p| sediment_mps::validate::read_report(p).context("--baseline"))
         .transpose()?;
     let report = validate(&ValidateOptions {
         cases: Options {

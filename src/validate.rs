@@ -269,12 +269,13 @@ fn rank(s: Status) -> Option<u8> {
     }
 }
 
-/// Reads a `validation.json` to compare a run against ([`regressions`]).
+/// Reads a `validation.json` (to write its tables again, or to compare a run against:
+/// [`regressions`]).
 pub fn read_report(path: &Path) -> anyhow::Result<Report> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("--baseline: cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     serde_json::from_str(&text)
-        .with_context(|| format!("--baseline: {} is not a validation report", path.display()))
+        .with_context(|| format!("{}: not a validation report", path.display()))
 }
 
 /// Where `report` ranks below `baseline`, one line each: a case whose verdict is lower
@@ -338,11 +339,7 @@ pub fn regressions(baseline: &Report, report: &Report) -> anyhow::Result<Vec<Str
 /// Writes `report.md`, `summary-table.md` and the plots again from `out`'s
 /// `validation.json`, without running a case.
 pub fn rewrite(out: &Path) -> anyhow::Result<Report> {
-    let path = out.join("validation.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let report: Report = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a validation report", path.display()))?;
+    let report = read_report(&out.join("validation.json"))?;
     write_report(out, &report)?;
     Ok(report)
 }
