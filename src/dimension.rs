@@ -4,7 +4,7 @@
 
 use crate::analysis::BedArea;
 use crate::output::{Analyses, BedAreaLog, DepositLog, PlaneAnalyses, SurgeLog};
-use crate::rrd::{RrdOptions, RrdRecorder};
+use crate::rrd::{Recording, RrdOptions, RrdRecorder};
 use crate::space::Vector;
 use crate::stream::Consumer;
 use crate::wiring::Wiring;
@@ -28,8 +28,9 @@ pub trait Dimension: Vector {
         scenario: &str,
     ) -> anyhow::Result<()>;
 
-    /// The Rerun recording of a run (created at once, so that a bad path fails first).
-    fn recorder(path: &Path, arrows: bool) -> anyhow::Result<Box<dyn Consumer<Self>>>;
+    /// The Rerun recording of a run, or of what the window records of one (created at
+    /// once, so that a bad path fails first).
+    fn recorder(path: &Path, arrows: bool) -> anyhow::Result<Box<dyn Recording<Self>>>;
 
     /// What `figures` draws of a run into `out`, and how it says so.
     fn figures(out: &Path, frames_fps: Option<f64>) -> anyhow::Result<Vec<ExtraConsumer<Self>>>;
@@ -57,7 +58,7 @@ impl Dimension for DVec2 {
         Ok(())
     }
 
-    fn recorder(path: &Path, arrows: bool) -> anyhow::Result<Box<dyn Consumer>> {
+    fn recorder(path: &Path, arrows: bool) -> anyhow::Result<Box<dyn Recording<DVec2>>> {
         let opts = RrdOptions {
             arrows,
             eddies: true,
@@ -93,7 +94,7 @@ impl Dimension for DVec3 {
         Ok(())
     }
 
-    fn recorder(path: &Path, arrows: bool) -> anyhow::Result<Box<dyn Consumer<DVec3>>> {
+    fn recorder(path: &Path, arrows: bool) -> anyhow::Result<Box<dyn Recording<DVec3>>> {
         let opts = RrdOptions {
             arrows,
             eddies: false,

@@ -319,34 +319,35 @@ impl Consumer for RrdRecorder {
 /// scalars.
 pub struct RrdRecorder3d(RrdRecorder);
 
-/// A recording a window starts and stops: the 2-D and the 3-D recorder.
-pub trait RecordingFile {
+/// A recording a window starts and stops while its run goes on: the 2-D and the 3-D
+/// recorder, fed from the window's consumer.
+pub trait Recording<V>: Consumer<V> {
     fn path(&self) -> &Path;
-    fn finish(self) -> anyhow::Result<()>;
+    fn finish(self: Box<Self>) -> anyhow::Result<()>;
 }
 
-impl RecordingFile for RrdRecorder {
+impl Recording<DVec2> for RrdRecorder {
     fn path(&self) -> &Path {
         RrdRecorder::path(self)
     }
-    fn finish(self) -> anyhow::Result<()> {
-        RrdRecorder::finish(self)
+    fn finish(self: Box<Self>) -> anyhow::Result<()> {
+        RrdRecorder::finish(*self)
     }
 }
 
-impl RecordingFile for RrdRecorder3d {
+impl Recording<DVec3> for RrdRecorder3d {
     fn path(&self) -> &Path {
         self.0.path()
     }
-    fn finish(self) -> anyhow::Result<()> {
+    fn finish(self: Box<Self>) -> anyhow::Result<()> {
         self.0.finish()
     }
 }
 
 /// Takes the recording out of `slot` and finishes it: its path, or `None` where none was
 /// going (it had ended with the run).
-pub fn finish_recording<R: RecordingFile>(
-    slot: &std::sync::Mutex<Option<R>>,
+pub fn finish_recording<V>(
+    slot: &std::sync::Mutex<Option<Box<dyn Recording<V>>>>,
 ) -> anyhow::Result<Option<PathBuf>> {
     match slot.lock().unwrap().take() {
         Some(rec) => {

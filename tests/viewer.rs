@@ -140,19 +140,19 @@ fn step_advances_one_solver_step_while_paused() {
 fn colour_mode_and_toggles_follow_the_side_panel() {
     let mut h = harness("dam-break", true);
     step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
-    assert_eq!(h.state().draw.color, ColorMode::Phase);
+    assert_eq!(h.state().look.color, ColorMode::Phase);
     h.get_by_label("speed").click();
     h.step();
-    assert_eq!(h.state().draw.color, ColorMode::Speed);
+    assert_eq!(h.state().look.color, ColorMode::Speed);
     h.get_by_label("pressure").click();
     h.step();
-    assert_eq!(h.state().draw.color, ColorMode::Pressure);
+    assert_eq!(h.state().look.color, ColorMode::Pressure);
     // The dam break has no wall pressure probes: no plot of them.
     assert!(h.query_by_label(PRESSURE_PLOT_LABEL).is_none());
-    let vectors = h.state().draw.vectors;
+    let vectors = h.state().look.vectors;
     h.get_by_label("velocity vectors").click();
     h.step();
-    assert_eq!(h.state().draw.vectors, !vectors);
+    assert_eq!(h.state().look.vectors, !vectors);
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! The window's 3-D view, headless: egui_kittest drives the real `Viewer3dApp` on the
+//! The window's 3-D view, headless: egui_kittest drives the real `ViewerApp<DVec3>` on the
 //! software renderer. A snapshot of the 3-D dam break at t = 0 against a committed image,
 //! and the interactions: drag to orbit, scroll to zoom, the section plane, the colour mode,
 //! pause and play, scrubbing back through the history, and *Record .rrd*.
@@ -11,19 +11,21 @@ use common::{rerun_verify, scratch};
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use glam::DVec3;
 use harness::{pause_holds_and_play_resumes, saved_recording, step_until, step_until_parked};
 use sediment_mps::figures::ColorMode;
 use sediment_mps::scenario::Scenario;
-use sediment_mps::viewer::ViewOptions;
 use sediment_mps::viewer::session::SessionOptions;
-use sediment_mps::viewer::view3d::Viewer3dApp;
+use sediment_mps::viewer::{ViewOptions, ViewerApp};
 use std::time::Duration;
 
-fn harness(scenario: &str, paused: bool) -> Harness<'static, Viewer3dApp> {
+type App = ViewerApp<DVec3>;
+
+fn harness(scenario: &str, paused: bool) -> Harness<'static, App> {
     harness_with(scenario, paused, SessionOptions::default().history)
 }
 
-fn harness_with(scenario: &str, paused: bool, history: usize) -> Harness<'static, Viewer3dApp> {
+fn harness_with(scenario: &str, paused: bool, history: usize) -> Harness<'static, App> {
     let (sc, _) = Scenario::load(scenario).expect("built-in scenario");
     let opts = ViewOptions {
         scenario: scenario.to_string(),
@@ -41,18 +43,19 @@ fn harness_with(scenario: &str, paused: bool, history: usize) -> Harness<'static
     Harness::builder()
         .with_size(egui::vec2(1280.0, 720.0))
         .wgpu()
-        .build_eframe(move |cc| Viewer3dApp::new(cc, opts, sc).expect("the 3-D window starts"))
+        .build_eframe(move |cc| {
+            ViewerApp::<DVec3>::new(cc, opts, sc).expect("the 3-D window starts")
+        })
 }
 
 /// The newest frame the window has.
-fn newest_frame(
-    app: &Viewer3dApp,
-) -> Option<std::sync::Arc<sediment_mps::stream::Frame<glam::DVec3>>> {
-    app.session.latest.lock().unwrap().newest().cloned()
+fn newest_frame(app: &App) -> Option<std::sync::Arc<sediment_mps::stream::Frame<DVec3>>> {
+    let d = app.session.feed.data.lock().unwrap();
+    d.newest().map(|v| v.frame.clone())
 }
 
-fn newest_step(app: &Viewer3dApp) -> Option<u64> {
-    app.session.latest.lock().unwrap().newest().map(|f| f.step)
+fn newest_step(app: &App) -> Option<u64> {
+    newest_frame(app).map(|f| f.step)
 }
 
 #[test]
@@ -118,7 +121,7 @@ fn dragging_orbits_and_scrolling_zooms_the_camera() {
         dragged.distance,
         zoomed.distance
     );
-    h.get_by_label("Reset camera").click();
+    h.get_by_label("Fit the tank").click();
     h.run_steps(2);
     assert_eq!(h.state().camera, Some(before));
 }
@@ -128,10 +131,10 @@ fn the_section_plane_and_colour_mode_follow_the_side_panel() {
     let mut h = harness("dam-break-3d", true);
     step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
     let surface = h.state().scene().map(|s| s.spheres.len()).unwrap();
-    assert!(!h.state().section);
+    assert!(!h.state().look.section);
     h.get_by_label("section plane").click();
     h.run_steps(2);
-    assert!(h.state().section);
+    assert!(h.state().look.section);
     // The section shows the front half of the channel's water, cut at mid-breadth: more
     // than the surface view's particles (the surface and the sediment), fewer than all.
     let section = h.state().scene().map(|s| s.spheres.len()).unwrap();
@@ -143,7 +146,7 @@ fn the_section_plane_and_colour_mode_follow_the_side_panel() {
     );
     h.get_by_label("pressure").click();
     h.run_steps(2);
-    assert_eq!(h.state().color, ColorMode::Pressure);
+    assert_eq!(h.state().look.color, ColorMode::Pressure);
 }
 
 #[test]
@@ -151,7 +154,7 @@ fn pause_stops_the_3d_solver_and_play_resumes_it() {
     let mut h = harness("hydrostatic-3d", false);
     pause_holds_and_play_resumes(
         &mut h,
-        |a: &Viewer3dApp| &*a.session.control,
+        |a: &App| &*a.session.control,
         newest_step,
         Duration::from_millis(800),
     );
@@ -161,42 +164,44 @@ fn pause_stops_the_3d_solver_and_play_resumes_it() {
 fn scrubbing_shows_older_3d_frames_and_live_returns_to_the_newest() {
     // A history of 4 frames: the window keeps no more than that.
     let mut h = harness_with("hydrostatic-3d", false, 4);
-    let frames = |a: &Viewer3dApp| a.session.latest.lock().unwrap().frames.len();
+    let frames = |a: &App| a.session.feed.data.lock().unwrap().frames.len();
     step_until(&mut h, "a full history and one frame more", |a| {
         newest_step(a).is_some_and(|s| s > 0) && frames(a) == 4 && {
-            let l = a.session.latest.lock().unwrap();
-            l.frames.front().is_some_and(|f| f.step > 0)
+            let l = a.session.feed.data.lock().unwrap();
+            l.frames.front().is_some_and(|v| v.frame.step > 0)
         }
     });
     h.get_by_label("Pause").click();
     h.step();
-    step_until_parked(&mut h, |a: &Viewer3dApp| &*a.session.control, newest_step);
+    step_until_parked(&mut h, |a: &App| &*a.session.control, newest_step);
     assert_eq!(frames(h.state()), 4, "the history holds 4 frames");
     let newest = newest_step(h.state()).unwrap();
-    assert_eq!(h.state().shown_frame().unwrap().step, newest, "live");
+    assert_eq!(h.state().shown_frame().unwrap().frame.step, newest, "live");
     // Three frames back: the oldest kept; further back stays at it.
     h.state_mut().scrub_back = 3;
     h.run_steps(2);
-    let oldest = h.state().shown_frame().unwrap();
+    let oldest = h.state().shown_frame().unwrap().frame;
     assert!(
         oldest.step < newest,
         "{} not older than {newest}",
         oldest.step
     );
     assert_eq!(
-        h.state().session.latest.lock().unwrap().frames[0].step,
+        h.state().session.feed.data.lock().unwrap().frames[0]
+            .frame
+            .step,
         oldest.step
     );
     h.state_mut().scrub_back = 10;
     h.run_steps(2);
-    assert_eq!(h.state().shown_frame().unwrap().step, oldest.step);
+    assert_eq!(h.state().shown_frame().unwrap().frame.step, oldest.step);
     // The view draws the frame on show, and the top bar names its step.
     h.get_by_label_contains(&format!("t = {:.3} s, step {}", oldest.time, oldest.step));
     // "live" returns to the newest.
     h.get_by_label("live").click();
     h.run_steps(2);
     assert_eq!(h.state().scrub_back, 0);
-    assert_eq!(h.state().shown_frame().unwrap().step, newest);
+    assert_eq!(h.state().shown_frame().unwrap().frame.step, newest);
 }
 
 #[test]
@@ -205,14 +210,18 @@ fn the_record_button_writes_a_3d_recording_that_rerun_verifies() {
     step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
     h.get_by_label("Record .rrd").click();
     h.step();
-    assert!(h.state().session.is_recording(), "{:?}", h.state().message);
+    assert!(
+        h.state().session.feed.is_recording(),
+        "{:?}",
+        h.state().message
+    );
     h.get_by_label("Play").click();
     step_until(&mut h, "frames to record", |a| {
         newest_step(a).unwrap_or(0) >= 10
     });
     h.get_by_label("Stop recording").click();
     h.step();
-    assert!(!h.state().session.is_recording());
+    assert!(!h.state().session.feed.is_recording());
     let path = saved_recording(h.state().message.clone());
     rerun_verify(&path);
     // The 3-D recording `run --rrd` writes: particles and walls as Points3D.
@@ -236,8 +245,8 @@ fn the_side_panel_plots_the_3d_run_as_the_2d_window_does() {
     // 2 cm above the bed of a still column, so it reads water (concentration 0). Both read
     // under one lock: the solver goes on meanwhile.
     let (series, steps) = {
-        let l = h.state().session.latest.lock().unwrap();
-        (l.series.clone(), l.newest().unwrap().step as usize)
+        let l = h.state().session.feed.data.lock().unwrap();
+        (l.series.clone(), l.newest().unwrap().frame.step as usize)
     };
     assert!(
         series.v_max.len() >= steps,
@@ -270,7 +279,7 @@ fn a_click_in_the_3d_view_adds_a_probe_in_the_section_plane() {
     step_until(&mut h, "the first frame", |a| newest_step(a) == Some(0));
     // A click (press and release without a move) in the middle of the view: the probe
     // lands where that line of sight meets the mid-breadth plane, inside the tank.
-    let click = |h: &mut Harness<'static, Viewer3dApp>, at: egui::Pos2| {
+    let click = |h: &mut Harness<'static, App>, at: egui::Pos2| {
         h.event(egui::Event::PointerMoved(at));
         for pressed in [true, false] {
             h.event(egui::Event::PointerButton {
@@ -308,7 +317,8 @@ fn a_click_in_the_3d_view_adds_a_probe_in_the_section_plane() {
     assert!(
         h.state()
             .session
-            .latest
+            .feed
+            .data
             .lock()
             .unwrap()
             .series
@@ -317,8 +327,8 @@ fn a_click_in_the_3d_view_adds_a_probe_in_the_section_plane() {
             .any(|(n, _)| n == "P1")
     );
     // With the section plane at 3 cm, a click places the next probe in it.
-    h.state_mut().section = true;
-    h.state_mut().section_z = 0.03;
+    h.state_mut().look.section = true;
+    h.state_mut().look.section_z = 0.03;
     h.run_steps(2);
     click(&mut h, egui::pos2(770.0, 400.0));
     let q = h.state().added_probes.last().cloned().unwrap();

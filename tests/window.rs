@@ -128,7 +128,7 @@ fn view_with_screenshot(name: &str, args: &[&str]) -> (String, image::RgbaImage)
 fn view_opens_a_window_that_shows_the_particles() {
     let (stdout, img) = view_with_screenshot("window", &["dam-break", "--exit-after-frames", "60"]);
     assert!(
-        stdout.contains("window:") && stdout.contains("fps"),
+        stdout.contains("window:") && stdout.contains("fps") && stdout.contains("view: 2-D"),
         "no rates printed: {stdout}"
     );
     assert!(
@@ -190,7 +190,7 @@ fn view_of_a_3d_scenario_opens_its_3d_view() {
             "20",
         ],
     );
-    assert!(stdout.contains("(3-D)"), "{stdout}");
+    assert!(stdout.contains("view: 3-D"), "{stdout}");
     // The water's surface is drawn as light-blue shaded spheres over the light background:
     // blue well above red. A blank or black window has none.
     let watery = img

@@ -1,4 +1,6 @@
-//! The live desktop viewer (`sediment-mps view`): an eframe window in which the dump runs.
+//! The live desktop viewer (`sediment-mps view`): an eframe window in which the dump runs,
+//! in 2-D or 3-D: one app over `V: View` ([`view::View`] holds what the dimensions do
+//! differently: the camera, the *View* section, the probe a click adds, the painting).
 //!
 //! The solver runs on its own thread ([`session::Session`]) and feeds the window through
 //! the solver stream like every other consumer; the window never blocks it (the feed's
@@ -9,20 +11,20 @@
 pub mod paint;
 pub mod parameters;
 pub mod session;
-pub mod view3d;
+pub mod view;
 
-use crate::figures::{ColorMode, DrawOptions, PanelView, draw_panel};
 use crate::render::scene::Scene;
 use crate::scenario::{Probe, Scenario};
 use crate::stream::Outcome;
 use eframe::egui;
 use eframe::egui_wgpu;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 pub use parameters::Parameters;
 use session::{Session, SessionOptions, ViewFrame};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+pub use view::{Camera, Look3d, View};
 
 /// What `sediment-mps view` was asked for.
 #[derive(Clone, Debug)]
@@ -70,14 +72,26 @@ impl Default for ViewOptions {
 }
 
 /// A scenario file or built-in name, reseeded and refined when the window was asked to
-/// (`--seed`, `--refine`). The 2-D window's restarts load 2-D scenarios only.
-fn load_scenario(spec: &str, seed: Option<u64>, refine: Option<u32>) -> anyhow::Result<Scenario> {
+/// (`--seed`, `--refine`). A window's restarts keep its dimension: a file of the other
+/// one is refused in words.
+fn load_scenario<V: View>(
+    spec: &str,
+    seed: Option<u64>,
+    refine: Option<u32>,
+) -> anyhow::Result<Scenario> {
     let (s, file) = Scenario::load(spec)?;
-    s.require_2d(&file, "the window's 2-D view")?;
+    anyhow::ensure!(
+        s.dimensions as usize == V::DIM,
+        "{file} is a {}-D scenario (dimensions = {}): this window runs {} ones; open it with \
+         `sediment-mps view {spec}`",
+        s.dimensions,
+        s.dimensions,
+        V::NAME
+    );
     load_as_asked(s, &file, seed, refine)
 }
 
-pub(crate) fn load_as_asked(
+fn load_as_asked(
     s: Scenario,
     file: &str,
     seed: Option<u64>,
@@ -124,10 +138,11 @@ pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
         native,
         Box::new(move |cc| {
             let app = if three_d {
-                view3d::Viewer3dApp::new(cc, opts, scenario)
+                ViewerApp::<DVec3>::new(cc, opts, scenario)
                     .map(|app| Box::new(app) as Box<dyn eframe::App>)
             } else {
-                ViewerApp::new(cc, opts, scenario).map(|app| Box::new(app) as Box<dyn eframe::App>)
+                ViewerApp::<DVec2>::new(cc, opts, scenario)
+                    .map(|app| Box::new(app) as Box<dyn eframe::App>)
             };
             app.map_err(|e| {
                 let msg = format!("{e:#}");
@@ -147,56 +162,6 @@ pub fn run_window(opts: ViewOptions) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Where the view looks: the world point at the centre of the panel and the zoom.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Camera {
-    pub centre: DVec2,
-    /// Physical pixels per metre.
-    pub scale: f64,
-}
-
-/// Pixel margins of the panel inside the view, room for the time and the axes' ticks.
-const MARGIN: [f32; 4] = [56.0, 44.0, 14.0, 34.0]; // left, top, right, bottom
-
-impl Camera {
-    /// The whole tank in a view of `size` physical pixels.
-    pub fn fit(scenario: &Scenario, size: [f32; 2]) -> Camera {
-        let (w, h) = (
-            scenario.tank.width + 0.1,
-            scenario.tank.height.min(0.5) + 0.06,
-        );
-        let avail = [
-            (size[0] - MARGIN[0] - MARGIN[2]).max(10.0),
-            (size[1] - MARGIN[1] - MARGIN[3]).max(10.0),
-        ];
-        Camera {
-            centre: DVec2::new(0.5 * scenario.tank.width, 0.5 * h - 0.05),
-            scale: (avail[0] as f64 / w).min(avail[1] as f64 / h),
-        }
-    }
-
-    /// The panel for a view of `size` physical pixels.
-    pub fn panel(&self, size: [f32; 2]) -> PanelView {
-        let w = ((size[0] - MARGIN[0] - MARGIN[2]).max(10.0)) as f64 / self.scale;
-        let h = ((size[1] - MARGIN[1] - MARGIN[3]).max(10.0)) as f64 / self.scale;
-        PanelView {
-            world_min: self.centre - DVec2::new(0.5 * w, 0.5 * h),
-            world_max: self.centre + DVec2::new(0.5 * w, 0.5 * h),
-            origin: [MARGIN[0], MARGIN[1]],
-            scale: self.scale as f32,
-        }
-    }
-
-    /// The world point under a pixel of the view.
-    pub fn world(&self, size: [f32; 2], px: [f32; 2]) -> DVec2 {
-        let p = self.panel(size);
-        DVec2::new(
-            p.world_min.x + ((px[0] - p.origin[0]) / p.scale) as f64,
-            p.world_max.y - ((px[1] - p.origin[1]) / p.scale) as f64,
-        )
-    }
-}
-
 /// How fast the solver runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Speed {
@@ -205,14 +170,16 @@ pub enum Speed {
 }
 
 /// The viewer's state; `eframe::App` draws it. Public fields are what tests look at.
-pub struct ViewerApp {
+pub struct ViewerApp<V: View = DVec2> {
     pub opts: ViewOptions,
-    pub session: Session,
+    pub session: Session<V>,
     /// The scenario as loaded from its file (tweaks are applied to this).
     base: Scenario,
     pub params: Parameters,
-    pub draw: DrawOptions,
-    pub camera: Option<Camera>,
+    /// What the side panel's *View* section sets.
+    pub look: V::Look,
+    /// `None` until the first paint fits it to the view.
+    pub camera: Option<V::Camera>,
     pub speed: Speed,
     /// Frames back from the newest (0: live).
     pub scrub_back: usize,
@@ -230,12 +197,12 @@ pub struct ViewerApp {
     shots: Screenshots,
     recording: Option<PathBuf>,
     first_paint: Option<Instant>,
-    scene_cache: Option<(SceneKey, Arc<Scene>)>,
+    scene_cache: Option<(SceneKey<V>, Arc<Scene>)>,
     /// The graphics adapter, backend and surface format, for the report.
     pub adapter: String,
 }
 
-impl ViewerApp {
+impl<V: View> ViewerApp<V> {
     pub fn new(
         cc: &eframe::CreationContext<'_>,
         opts: ViewOptions,
@@ -257,13 +224,7 @@ impl ViewerApp {
         }
         let params = Parameters::of(&opts.scenario, &scenario);
         let session = Self::start_session(&cc.egui_ctx, &opts.session, scenario.clone());
-        let draw = DrawOptions {
-            d0: scenario.physics.d0,
-            tank_width: scenario.tank.width,
-            vector_spacing: 2.0 * scenario.physics.d0,
-            eddies: true,
-            ..DrawOptions::default()
-        };
+        let look = V::look(&scenario);
         let speed = if opts.session.realtime {
             Speed::RealTime
         } else {
@@ -274,7 +235,7 @@ impl ViewerApp {
             session,
             base: scenario,
             params,
-            draw,
+            look,
             camera: None,
             speed,
             scrub_back: 0,
@@ -295,7 +256,7 @@ impl ViewerApp {
     }
 
     /// A session whose new frames repaint the window.
-    fn start_session(ctx: &egui::Context, opts: &SessionOptions, scenario: Scenario) -> Session {
+    fn start_session(ctx: &egui::Context, opts: &SessionOptions, scenario: Scenario) -> Session<V> {
         let ctx = ctx.clone();
         Session::start(scenario, opts, Box::new(move || ctx.request_repaint()))
     }
@@ -309,11 +270,10 @@ impl ViewerApp {
                 let mut opts = self.opts.session.clone();
                 opts.start_paused = self.session.control.is_paused();
                 opts.realtime = self.speed == Speed::RealTime;
-                self.draw.d0 = scenario.physics.d0;
-                self.draw.vector_spacing = 2.0 * scenario.physics.d0;
-                self.draw.tank_width = scenario.tank.width;
+                V::refit(&mut self.look, &scenario);
                 self.session = Self::start_session(ctx, &opts, scenario);
                 self.scrub_back = 0;
+                self.scene_cache = None;
                 self.message = None;
             }
             Err(e) => self.message = Some((true, format!("{e:#}"))),
@@ -323,7 +283,7 @@ impl ViewerApp {
     fn build_scenario(&mut self) -> anyhow::Result<Scenario> {
         let p = self.params.clone();
         if p.scenario != self.opts.scenario {
-            self.base = load_scenario(&p.scenario, self.opts.seed, self.opts.refine)?;
+            self.base = load_scenario::<V>(&p.scenario, self.opts.seed, self.opts.refine)?;
             self.opts.scenario = p.scenario.clone();
             self.params = Parameters::of(&p.scenario, &self.base);
             self.camera = None;
@@ -342,34 +302,44 @@ impl ViewerApp {
         self.session.control.set_realtime(speed == Speed::RealTime);
     }
 
-    /// Adds a probe at a world point: the solver samples it from its next frame on.
-    pub fn add_probe(&mut self, at: DVec2) {
+    /// Adds a probe where `probe` stands (its name is given here, the first of P1, P2, …
+    /// that no probe of the run has): the solver samples it from its next frame on.
+    pub fn add_probe(&mut self, probe: Probe) {
         let s = &self.session;
-        let n = add_probe(
-            &s.scenario.probes,
-            &s.control,
-            &mut self.added_probes,
-            [at.x, at.y],
-            None,
+        let taken = |n: &str| {
+            s.scenario
+                .probes
+                .iter()
+                .chain(&self.added_probes)
+                .any(|p| p.name == n)
+        };
+        let name = (1..)
+            .map(|k| format!("P{k}"))
+            .find(|n| !taken(n))
+            .expect("a free probe name");
+        let probe = Probe { name, ..probe };
+        s.control.add_probe(probe.clone());
+        let mut at = format!(
+            "x = {:.1} cm, y = {:.1} cm",
+            probe.x * 100.0,
+            probe.y * 100.0
         );
-        self.message = Some((
-            false,
-            format!(
-                "probe {n} at x = {:.1} cm, y = {:.1} cm",
-                at.x * 100.0,
-                at.y * 100.0
-            ),
-        ));
+        if let Some(z) = probe.z {
+            at += &format!(", z = {:.1} cm", z * 100.0);
+        }
+        self.message = Some((false, format!("probe {} at {at}", probe.name)));
+        self.added_probes.push(probe);
     }
 
     /// The frame on show: the newest, or one scrubbed back to.
-    pub fn shown_frame(&self) -> Option<ViewFrame> {
+    pub fn shown_frame(&self) -> Option<ViewFrame<V>> {
         let d = self.session.feed.data.lock().unwrap();
-        let n = d.frames.len();
-        if n == 0 {
-            return None;
-        }
-        d.frames.get(n - 1 - self.scrub_back.min(n - 1)).cloned()
+        d.scrubbed(self.scrub_back).cloned()
+    }
+
+    /// The scene the view last drew.
+    pub fn scene(&self) -> Option<&Scene> {
+        self.scene_cache.as_ref().map(|(_, s)| s.as_ref())
     }
 
     fn toggle_recording(&mut self) {
@@ -377,10 +347,11 @@ impl ViewerApp {
             self.stop_recording();
             return;
         }
-        let path = self
-            .opts
-            .out
-            .join(format!("recording-{}.rrd", stamp(self.started.elapsed())));
+        let path = self.opts.out.join(format!(
+            "recording-{}d-{}.rrd",
+            V::DIM,
+            stamp(self.started.elapsed())
+        ));
         let feed = &self.session.feed;
         let (recording, message) =
             start_recording_into(&self.opts.out, path, |p| feed.start_recording(p));
@@ -445,14 +416,18 @@ impl ViewerApp {
         });
     }
 
+    /// The frame on show's time and step (what the view draws), and the run's size.
     fn status_text(&self) -> String {
         let d = self.session.feed.data.lock().unwrap();
-        let mut s = match d.newest() {
+        let n = self.session.particles;
+        let mut s = match d.scrubbed(self.scrub_back) {
             Some(v) => format!(
-                "t = {:.3} s, step {}, {} particles",
-                v.frame.time, v.frame.step, self.session.particles
+                "t = {:.3} s, step {}, {} {n} particles",
+                v.frame.time,
+                v.frame.step,
+                V::NAME
             ),
-            None => format!("starting, {} particles", self.session.particles),
+            None => format!("starting, {} {n} particles", V::NAME),
         };
         if self.opts.show_rates {
             s += &format!(
@@ -478,19 +453,10 @@ impl ViewerApp {
             }
             ui.separator();
             ui.heading("View");
-            ui.horizontal_wrapped(|ui| {
-                for mode in ColorMode::ALL {
-                    ui.radio_value(&mut self.draw.color, mode, mode.name());
-                }
-            });
-            ui.checkbox(&mut self.draw.vectors, "velocity vectors");
-            ui.checkbox(&mut self.draw.surface, "water surface");
-            ui.checkbox(&mut self.draw.eddies, "eddies");
-            ui.checkbox(&mut self.draw.water_particles, "water particles");
+            V::look_controls(ui, &mut self.look, &self.session.scenario);
             if ui.button("Fit the tank").clicked() {
                 self.camera = None;
             }
-            ui.label("Drag to pan, scroll to zoom, click to add a probe.");
             ui.separator();
             self.plots(ui);
         });
@@ -502,8 +468,14 @@ impl ViewerApp {
     }
 
     fn bottom_bar(&mut self, ui: &mut egui::Ui) {
-        let n = self.session.feed.data.lock().unwrap().frames.len();
-        ui.horizontal(|ui| history_controls(ui, &mut self.scrub_back, n, 160.0));
+        let (n, capacity) = {
+            let d = self.session.feed.data.lock().unwrap();
+            (d.frames.len(), d.capacity)
+        };
+        ui.horizontal(|ui| {
+            history_controls(ui, &mut self.scrub_back, n, 260.0);
+            ui.label(format!("{n} of {capacity} kept"));
+        });
     }
 
     fn particle_view(&mut self, ui: &mut egui::Ui) {
@@ -511,12 +483,13 @@ impl ViewerApp {
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
         let size = [rect.width() * ppp, rect.height() * ppp];
+        let pixel = |pos: egui::Pos2| [(pos.x - rect.left()) * ppp, (pos.y - rect.top()) * ppp];
         let camera = self
             .camera
-            .get_or_insert_with(|| Camera::fit(&self.session.scenario, size));
+            .get_or_insert_with(|| V::fit(&self.session.scenario, size));
         if response.dragged() {
             let d = response.drag_delta() * ppp;
-            camera.centre -= DVec2::new(d.x as f64, -d.y as f64) / camera.scale;
+            V::navigate(camera, [d.x, d.y], 1.0, [0.0, 0.0], size);
         }
         if response.hovered() {
             let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
@@ -524,20 +497,18 @@ impl ViewerApp {
             if factor != 1.0
                 && let Some(pos) = response.hover_pos()
             {
-                // Zoom about the pointer: the world point under it stays put.
-                let px = [(pos.x - rect.left()) * ppp, (pos.y - rect.top()) * ppp];
-                let before = camera.world(size, px);
-                camera.scale = (camera.scale * factor).clamp(50.0, 50_000.0);
-                let after = camera.world(size, px);
-                camera.centre += before - after;
+                V::navigate(camera, [0.0, 0.0], factor, pixel(pos), size);
             }
         }
         let camera = *camera;
         if response.clicked()
             && let Some(pos) = response.interact_pointer_pos()
         {
-            let px = [(pos.x - rect.left()) * ppp, (pos.y - rect.top()) * ppp];
-            self.add_probe(camera.world(size, px));
+            let scenario = &self.session.scenario;
+            match V::probe_at(&camera, &self.look, scenario, pixel(pos), size) {
+                Ok(probe) => self.add_probe(probe),
+                Err(why) => self.message = Some((false, why)),
+            }
         }
         let shown = self.shown_frame();
         let (max_speed, names) = {
@@ -549,23 +520,34 @@ impl ViewerApp {
                 .collect();
             (d.max_speed, names)
         };
-        let mut draw = self.draw.clone();
-        draw.reference_speed = max_speed.max(0.05);
         // The scene is rebuilt only when something it shows changed; most paints of a
         // running view show the same frame again.
         let key = SceneKey {
             frame: shown
                 .as_ref()
                 .map(|v| (v.frame.step, v.frame.time, v.frame.probes.len())),
-            draw: draw.clone(),
+            look: self.look.clone(),
             camera,
             size,
             names: names.clone(),
+            max_speed,
         };
         let scene = match &self.scene_cache {
             Some((k, scene)) if *k == key => scene.clone(),
             _ => {
-                let scene = Arc::new(build_scene(shown.as_ref(), &names, &draw, camera, size));
+                // The background is the render pass's clear colour.
+                let mut scene =
+                    Scene::new(size[0].max(1.0) as u32, size[1].max(1.0) as u32, BACKGROUND);
+                if let Some(shown) = &shown {
+                    let s = &self.session.scenario;
+                    let probes: Vec<Probe> =
+                        s.probes.iter().chain(&self.added_probes).cloned().collect();
+                    let speed = max_speed.max(0.05);
+                    V::paint(
+                        &mut scene, shown, &names, &self.look, &camera, size, speed, s, &probes,
+                    );
+                }
+                let scene = Arc::new(scene);
                 self.scene_cache = Some((key, scene.clone()));
                 scene
             }
@@ -620,7 +602,7 @@ fn probe_lines(
 /// The history's controls, in a row: *live* (follow the newest frame) and the slider over
 /// the `n` frames kept, as `scrub_back` frames back from the newest; `reserve` points are
 /// left on the row for what follows.
-pub(crate) fn history_controls(ui: &mut egui::Ui, scrub_back: &mut usize, n: usize, reserve: f32) {
+fn history_controls(ui: &mut egui::Ui, scrub_back: &mut usize, n: usize, reserve: f32) {
     let mut live = *scrub_back == 0;
     if ui.checkbox(&mut live, "live").changed() && live {
         *scrub_back = 0;
@@ -636,33 +618,8 @@ pub(crate) fn history_controls(ui: &mut egui::Ui, scrub_back: &mut usize, n: usi
     }
 }
 
-/// Adds a probe at (x, y) (and z in 3-D) under the first of P1, P2, … that no probe of the
-/// scenario or of `added` has: the solver samples it from its next frame on. Its name.
-pub(crate) fn add_probe(
-    scenario_probes: &[Probe],
-    control: &crate::simulation::RunControl,
-    added: &mut Vec<Probe>,
-    [x, y]: [f64; 2],
-    z: Option<f64>,
-) -> String {
-    let taken = || scenario_probes.iter().chain(added.iter());
-    let name = (1..)
-        .map(|k| format!("P{k}"))
-        .find(|n| !taken().any(|p| &p.name == n))
-        .expect("a free probe name");
-    let probe = Probe {
-        name: name.clone(),
-        x,
-        y,
-        z,
-    };
-    control.add_probe(probe.clone());
-    added.push(probe);
-    name
-}
-
 /// The window's message to the user, red where it is an error.
-pub(crate) fn message_label(ui: &mut egui::Ui, message: &Option<(bool, String)>) {
+fn message_label(ui: &mut egui::Ui, message: &Option<(bool, String)>) {
     if let Some((is_error, text)) = message {
         let color = if *is_error {
             egui::Color32::from_rgb(200, 30, 30)
@@ -674,7 +631,7 @@ pub(crate) fn message_label(ui: &mut egui::Ui, message: &Option<(bool, String)>)
 }
 
 /// *Record .rrd*, or *Stop recording* while `recording`: whether it was clicked.
-pub(crate) fn record_button(ui: &mut egui::Ui, recording: bool) -> bool {
+fn record_button(ui: &mut egui::Ui, recording: bool) -> bool {
     let label = if recording {
         "Stop recording"
     } else {
@@ -685,7 +642,7 @@ pub(crate) fn record_button(ui: &mut egui::Ui, recording: bool) -> bool {
 
 /// Starts a recording into `path` (its folder `out` made first) with `start`: the path
 /// while it records, and the message for the user.
-pub(crate) fn start_recording_into(
+fn start_recording_into(
     out: &std::path::Path,
     path: PathBuf,
     start: impl FnOnce(&std::path::Path) -> anyhow::Result<()>,
@@ -703,7 +660,7 @@ pub(crate) fn start_recording_into(
 }
 
 /// The message for a recording stopped by the user: where it went, or why not.
-pub(crate) fn stopped_message(result: anyhow::Result<Option<PathBuf>>) -> (bool, String) {
+fn stopped_message(result: anyhow::Result<Option<PathBuf>>) -> (bool, String) {
     match result {
         Ok(Some(p)) => (false, format!("recording saved: {}", p.display())),
         Ok(None) => (false, "the recording had already ended with the run".into()),
@@ -711,9 +668,9 @@ pub(crate) fn stopped_message(result: anyhow::Result<Option<PathBuf>>) -> (bool,
     }
 }
 
-/// The live plots of a run, in the 2-D and the 3-D window: the concentration probes, the
+/// The live plots of a run: the concentration probes, the
 /// wall pressure probes (where the scenario has them), v_max, Δt and the PPE's iterations.
-pub(crate) fn series_plots(ui: &mut egui::Ui, series: &session::LiveSeries) {
+fn series_plots(ui: &mut egui::Ui, series: &session::LiveSeries) {
     use egui_plot::{Legend, Line, Plot};
     ui.label("Concentration at the probes (eq. 22)");
     // Plots without a background, for the same reason as the panels.
@@ -788,45 +745,30 @@ fn thin_peaks(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
 const PLOT_POINTS: usize = 150;
 
 /// What a view's scene depends on.
-#[derive(Clone, PartialEq)]
-struct SceneKey {
+struct SceneKey<V: View> {
     frame: Option<(u64, f64, usize)>,
-    draw: DrawOptions,
-    camera: Camera,
+    look: V::Look,
+    camera: V::Camera,
     size: [f32; 2],
     names: Vec<String>,
+    max_speed: f64,
 }
 
-/// The particle view of one frame in physical pixels: the figures' panel with the probes.
-fn build_scene(
-    shown: Option<&ViewFrame>,
-    names: &[String],
-    draw: &DrawOptions,
-    camera: Camera,
-    size: [f32; 2],
-) -> Scene {
-    // The background is the render pass's clear colour.
-    let mut scene = Scene::new(size[0].max(1.0) as u32, size[1].max(1.0) as u32, BACKGROUND);
-    let Some(shown) = shown else {
-        return scene;
-    };
-    // The named eddies only (A, A′, B, B′), as in the figures.
-    let eddies: Vec<(&str, &crate::analysis::Eddy)> = names
-        .iter()
-        .zip(&shown.eddies)
-        .filter(|(n, _)| !n.is_empty())
-        .map(|(n, t)| (n.as_str(), &t.eddy))
-        .collect();
-    let panel = camera.panel(size);
-    draw_panel(&mut scene, &panel, &shown.frame, &eddies, draw);
-    for p in &shown.frame.probes {
-        probe_marker(&mut scene, panel.px(DVec2::new(p.x, p.y)), p);
+impl<V: View> PartialEq for SceneKey<V> {
+    fn eq(&self, o: &Self) -> bool {
+        (
+            self.frame,
+            &self.look,
+            self.camera,
+            self.size,
+            &self.names,
+            self.max_speed,
+        ) == (o.frame, &o.look, o.camera, o.size, &o.names, o.max_speed)
     }
-    scene
 }
 
-/// A probe's marker at pixel `c`, labelled with its name and concentration (both windows).
-pub(crate) fn probe_marker(scene: &mut Scene, c: [f32; 2], p: &crate::stream::ProbeSample) {
+/// A probe's marker at pixel `c`, labelled with its name and concentration.
+fn probe_marker(scene: &mut Scene, c: [f32; 2], p: &crate::stream::ProbeSample) {
     scene.rect([c[0] - 4.0, c[1] - 4.0], [c[0] + 4.0, c[1] + 4.0], PROBE);
     // A light box behind the label keeps it readable over the sediment.
     let label_w = 0.62 * 15.0 * (p.name.chars().count() + 5) as f32;
@@ -849,7 +791,7 @@ const PROBE: [f32; 4] = [0.8, 0.1, 0.6, 1.0];
 
 /// A file-name stamp: Unix seconds, then milliseconds of the window's clock, so that
 /// names sort by time and two files in one second do not clash.
-pub(crate) fn stamp(elapsed: Duration) -> String {
+fn stamp(elapsed: Duration) -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs())
@@ -857,10 +799,7 @@ pub(crate) fn stamp(elapsed: Duration) -> String {
     format!("{secs}-{}", elapsed.as_millis() % 1000)
 }
 
-pub(crate) fn save_color_image(
-    image: &egui::ColorImage,
-    path: &std::path::Path,
-) -> anyhow::Result<()> {
+fn save_color_image(image: &egui::ColorImage, path: &std::path::Path) -> anyhow::Result<()> {
     use anyhow::Context;
     let [w, h] = image.size;
     let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
@@ -882,10 +821,9 @@ impl ViewOptions {
     }
 }
 
-/// The window's screenshots and a scripted run's close (`--screenshot` first), for the 2-D
-/// and the 3-D window alike.
+/// The window's screenshots and a scripted run's close (`--screenshot` first).
 #[derive(Default)]
-pub(crate) struct Screenshots {
+struct Screenshots {
     saved: Arc<Mutex<Option<Result<PathBuf, String>>>>,
     pending: bool,
     /// The scripted close's screenshot has been asked for.
@@ -895,7 +833,7 @@ pub(crate) struct Screenshots {
 
 impl Screenshots {
     /// Saves the next painted frame to `path`.
-    pub(crate) fn request(&mut self, ctx: &egui::Context, path: PathBuf) {
+    fn request(&mut self, ctx: &egui::Context, path: PathBuf) {
         let saved = self.saved.clone();
         let repaint = ctx.clone();
         self.pending = true;
@@ -907,7 +845,7 @@ impl Screenshots {
     }
 
     /// The last screenshot's outcome, once it is written.
-    pub(crate) fn take_saved(&mut self) -> Option<Result<PathBuf, String>> {
+    fn take_saved(&mut self) -> Option<Result<PathBuf, String>> {
         let result = self.saved.lock().unwrap().take();
         if result.is_some() {
             self.pending = false;
@@ -917,7 +855,7 @@ impl Screenshots {
 
     /// At a scripted run's end (`done`): the screenshot asked for, once it is written
     /// `report`, then the window closes.
-    pub(crate) fn close_when(
+    fn close_when(
         &mut self,
         ctx: &egui::Context,
         done: bool,
@@ -943,7 +881,7 @@ impl Screenshots {
     }
 }
 
-impl eframe::App for ViewerApp {
+impl<V: View> eframe::App for ViewerApp<V> {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         let paint_started = Instant::now();
@@ -1019,7 +957,7 @@ impl eframe::App for ViewerApp {
     }
 }
 
-impl ViewerApp {
+impl<V: View> ViewerApp<V> {
     /// The rates of a scripted run, for measuring: the window's frames per second and the
     /// solver's steps per second.
     fn report(&self) {
@@ -1029,6 +967,7 @@ impl ViewerApp {
         let wall = first.elapsed().as_secs_f64();
         let (step, time) = d.last_step.as_ref().map_or((0, 0.0), |s| (s.step, s.time));
         println!("adapter: {}", self.adapter);
+        println!("view: {}, {} particles", V::NAME, self.session.particles);
         if let Some(end) = &d.end {
             // The solver's own clock, as `run` reports it: comparable with a headless run.
             println!(

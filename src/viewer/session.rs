@@ -4,9 +4,10 @@
 //! the wall pressure probes' readings of every step, the solver's numbers), the eddies
 //! and, while the user records, a Rerun recording.
 
+use super::view::View;
 use crate::analysis::EddySettings;
 use crate::analysis::{EddyTracker, TrackedEddy};
-use crate::rrd::{RrdOptions, RrdRecorder};
+use crate::rrd::Recording;
 use crate::scenario::Scenario;
 use crate::scenario::Setup;
 use crate::simulation::{RunControl, Simulation, SolverThread};
@@ -21,13 +22,22 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// A frame of the history with the eddies found in it (ids of the tracker: names stick to
-/// ids, so a pair named later is labelled in its earlier frames too).
-#[derive(Clone)]
-pub struct ViewFrame {
-    pub frame: Arc<Frame>,
+/// ids, so a pair named later is labelled in its earlier frames too; none in 3-D).
+pub struct ViewFrame<V = DVec2> {
+    pub frame: Arc<Frame<V>>,
     pub eddies: Vec<TrackedEddy>,
     /// Its index among the tracker's frames (a name passed on later holds from a frame on).
     pub tracked_index: usize,
+}
+
+impl<V> Clone for ViewFrame<V> {
+    fn clone(&self) -> Self {
+        Self {
+            frame: self.frame.clone(),
+            eddies: self.eddies.clone(),
+            tracked_index: self.tracked_index,
+        }
+    }
 }
 
 /// Time series for the live plots, each point (simulated time, value). Bounded: when a
@@ -109,24 +119,51 @@ pub fn push_bounded_peaks(series: &mut Vec<[f64; 2]>, point: [f64; 2]) {
     series.push(point);
 }
 
+/// The memory a window's history of frames may take (bytes): a 3-D frame of the paper's
+/// case (10⁵ particles) is some 8 MB, so 400 of them would not fit a desktop.
+pub const HISTORY_BYTES: usize = 1 << 30;
+
+/// The bytes one particle takes in a frame (position, velocity, pressure, number density,
+/// concentration, kind, free surface, body).
+pub const fn frame_bytes_per_particle<V>() -> usize {
+    2 * std::mem::size_of::<V>()
+        + 3 * std::mem::size_of::<f64>()
+        + std::mem::size_of::<crate::solver::Kind>()
+        + std::mem::size_of::<bool>()
+        + std::mem::size_of::<u32>()
+}
+
+/// How many frames of `particles` the history keeps: `asked`, within [`HISTORY_BYTES`],
+/// and at least one.
+pub fn history_frames<V>(asked: usize, particles: usize) -> usize {
+    let per_frame = (particles * frame_bytes_per_particle::<V>()).max(1);
+    asked.min(HISTORY_BYTES / per_frame).max(1)
+}
+
 /// What the window reads; written by the feed's consumer thread.
-pub struct FeedData {
-    pub frames: VecDeque<ViewFrame>,
+pub struct FeedData<V = DVec2> {
+    /// The last frames, oldest first, at most `capacity` of them.
+    pub frames: VecDeque<ViewFrame<V>>,
     pub capacity: usize,
     pub series: LiveSeries,
     pub last_step: Option<StepStats>,
     /// The largest fluid speed seen so far (m/s): scales the vectors and the speed colours.
     pub max_speed: f64,
     pub tracker: EddyTracker,
-    pub end: Option<Arc<RunEnd>>,
+    pub end: Option<Arc<RunEnd<V>>>,
     /// Steps per second of wall time over the last few seconds.
     pub steps_per_second: f64,
     rate_mark: Option<(Instant, u64)>,
 }
 
-impl FeedData {
-    pub fn newest(&self) -> Option<&ViewFrame> {
+impl<V> FeedData<V> {
+    pub fn newest(&self) -> Option<&ViewFrame<V>> {
         self.frames.back()
+    }
+    /// The frame `back` frames before the newest (the oldest kept, past the history).
+    pub fn scrubbed(&self, back: usize) -> Option<&ViewFrame<V>> {
+        let n = self.frames.len();
+        (n > 0).then(|| &self.frames[n - 1 - back.min(n - 1)])
     }
     /// The display name of an eddy in the tracker's frame `index`: A, A′, B, B′ once named.
     pub fn eddy_name(&self, id: u64, index: usize) -> Option<String> {
@@ -136,17 +173,26 @@ impl FeedData {
     }
 }
 
+/// The eddy settings of a run, with the upper corner of the region searched.
+type EddySearch = (EddySettings, DVec2);
+
+/// A run's header and its eddy search.
+type RunStart<V> = (Arc<RunHeader<V>>, Option<EddySearch>);
+
+/// The recording the window started, if one is going: fed from the window's consumer.
+type RecordingSlot<V> = Mutex<Option<Box<dyn Recording<V>>>>;
+
 /// The window's subscription to the solver stream.
-pub struct Feed {
-    pub data: Mutex<FeedData>,
-    recorder: Mutex<Option<RrdRecorder>>,
+pub struct Feed<V: View = DVec2> {
+    pub data: Mutex<FeedData<V>>,
+    recorder: RecordingSlot<V>,
     /// From the run header: the header (a recording started later needs it), and the
-    /// eddy settings with the tank's size.
-    run: Mutex<Option<(Arc<RunHeader>, EddySettings, DVec2)>>,
+    /// eddy search with the tank's size where the dimension has one.
+    run: Mutex<Option<RunStart<V>>>,
     repaint: Box<dyn Fn() + Send + Sync>,
 }
 
-impl Feed {
+impl<V: View> Feed<V> {
     pub fn new(capacity: usize, repaint: Box<dyn Fn() + Send + Sync>) -> Self {
         let tracker = EddyTracker::new(Default::default());
         Self {
@@ -169,21 +215,16 @@ impl Feed {
 
     /// Starts recording what comes next into a Rerun file.
     pub fn start_recording(&self, path: &Path) -> anyhow::Result<()> {
-        let mut rec = RrdRecorder::create(
-            path,
-            RrdOptions {
-                arrows: false,
-                eddies: true,
-            },
-        )?;
-        if let Some((header, _, _)) = &*self.run.lock().unwrap() {
+        let mut rec = V::recorder(path, false)?;
+        if let Some((header, _)) = &*self.run.lock().unwrap() {
             rec.on_start(header)?;
         }
         *self.recorder.lock().unwrap() = Some(rec);
         Ok(())
     }
 
-    /// Finishes the recording, if one is going. Returns its path.
+    /// Finishes the recording, if one is going (`None`: it ended with the run). Returns
+    /// its path.
     pub fn stop_recording(&self) -> anyhow::Result<Option<PathBuf>> {
         crate::rrd::finish_recording(&self.recorder)
     }
@@ -194,19 +235,22 @@ impl Feed {
 }
 
 /// The consumer side of a [`Feed`] (it runs on its own thread, as every consumer does).
-struct FeedConsumer(Arc<Feed>);
+struct FeedConsumer<V: View>(Arc<Feed<V>>);
 
-impl Consumer for FeedConsumer {
-    fn on_start(&mut self, header: &RunHeader) -> anyhow::Result<()> {
-        let (settings, upper) = EddySettings::for_run(header);
+impl<V: View> Consumer<V> for FeedConsumer<V> {
+    fn on_start(&mut self, header: &RunHeader<V>) -> anyhow::Result<()> {
+        let search = V::eddy_search(header);
         {
             let mut d = self.0.data.lock().unwrap();
-            d.tracker = EddyTracker::new(settings.tracking);
+            if let Some((settings, _)) = &search {
+                d.tracker = EddyTracker::new(settings.tracking);
+            }
             d.series = LiveSeries::for_pressure_probes(
                 header.pressure_probes.iter().map(|p| p.name.clone()),
             );
         }
-        *self.0.run.lock().unwrap() = Some((Arc::new(header.clone()), settings, upper));
+        *self.0.run.lock().unwrap() = Some((Arc::new(header.clone()), search));
+        (self.0.repaint)();
         Ok(())
     }
 
@@ -238,14 +282,14 @@ impl Consumer for FeedConsumer {
         Ok(())
     }
 
-    fn on_frame(&mut self, frame: &Frame) -> anyhow::Result<()> {
+    fn on_frame(&mut self, frame: &Frame<V>) -> anyhow::Result<()> {
         if let Some(rec) = self.0.recorder.lock().unwrap().as_mut() {
             rec.on_frame(frame)?;
         }
         // Eddies outside the data lock: the window never waits for the detection.
         let found = match &*self.0.run.lock().unwrap() {
-            Some((_, settings, upper)) => settings.detect(frame, *upper),
-            None => Vec::new(),
+            Some((_, Some((settings, upper)))) => V::find_eddies(settings, *upper, frame),
+            _ => Vec::new(),
         };
         let speed = (0..frame.pos.len())
             .filter(|&i| frame.kind[i].is_fluid())
@@ -256,7 +300,7 @@ impl Consumer for FeedConsumer {
         let tracked_index = d.tracker.frames().len() - 1;
         d.max_speed = d.max_speed.max(speed);
         d.series.push_probes(frame.time, &frame.probes);
-        if d.frames.len() == d.capacity {
+        while d.frames.len() >= d.capacity {
             d.frames.pop_front();
         }
         d.frames.push_back(ViewFrame {
@@ -269,7 +313,7 @@ impl Consumer for FeedConsumer {
         Ok(())
     }
 
-    fn on_end(&mut self, end: &RunEnd) -> anyhow::Result<()> {
+    fn on_end(&mut self, end: &RunEnd<V>) -> anyhow::Result<()> {
         if let Some(rec) = self.0.recorder.lock().unwrap().take() {
             rec.finish()?;
         }
@@ -322,23 +366,27 @@ impl Default for SessionOptions {
 }
 
 /// A running (or finished) solver with the window's feed.
-pub struct Session {
+pub struct Session<V: View = DVec2> {
     pub scenario: Scenario,
     pub control: Arc<RunControl>,
-    pub feed: Arc<Feed>,
+    pub feed: Arc<Feed<V>>,
     pub particles: usize,
-    run: SolverRun<DVec2>,
+    run: SolverRun<V>,
 }
 
-impl Session {
+impl<V: View> Session<V> {
+    /// Starts `scenario`, keeping the history `opts` asks within [`HISTORY_BYTES`].
     pub fn start(
         scenario: Scenario,
         opts: &SessionOptions,
         repaint: Box<dyn Fn() + Send + Sync>,
-    ) -> Session {
-        let setup = scenario.setup();
+    ) -> Self {
+        let setup = scenario.setup_in::<V>();
         let particles = setup.state.particles.len();
-        let feed = Arc::new(Feed::new(opts.history, repaint));
+        let feed = Arc::new(Feed::new(
+            history_frames::<V>(opts.history, particles),
+            repaint,
+        ));
         let run = SolverRun::start(setup, opts, Box::new(FeedConsumer(feed.clone())));
         Session {
             scenario,
@@ -408,7 +456,21 @@ impl<V: Vector> Drop for SolverRun<V> {
 
 #[cfg(test)]
 mod tests {
-    use super::{SERIES_CAP, default_solver_threads, push_bounded_peaks};
+    use super::{SERIES_CAP, default_solver_threads, frame_bytes_per_particle};
+    use super::{history_frames, push_bounded_peaks};
+    use glam::{DVec2, DVec3};
+
+    #[test]
+    fn the_history_keeps_what_is_asked_within_its_memory() {
+        // 78 bytes a 3-D particle: 10⁵ particles are 7.8 MB a frame, 137 of them in 1 GiB.
+        assert_eq!(frame_bytes_per_particle::<DVec3>(), 78);
+        assert_eq!(frame_bytes_per_particle::<DVec2>(), 62);
+        assert_eq!(history_frames::<DVec3>(400, 100_000), 137);
+        assert_eq!(history_frames::<DVec3>(400, 11_096), 400);
+        assert_eq!(history_frames::<DVec2>(400, 100_000), 173);
+        assert_eq!(history_frames::<DVec3>(0, 1000), 1);
+        assert_eq!(history_frames::<DVec3>(400, 100_000_000), 1);
+    }
 
     #[test]
     fn a_one_step_pressure_pulse_survives_the_series_cap() {
