@@ -63,7 +63,7 @@ impl Dimension for DVec2 {
             arrows,
             eddies: true,
         };
-        Ok(Box::new(RrdRecorder::create(path, opts)?))
+        Ok(Box::new(RrdRecorder::<DVec2>::create(path, opts)?))
     }
 
     /// Figs. 1, 2 and 4, the eddy table and the video frames.
@@ -99,7 +99,7 @@ impl Dimension for DVec3 {
             arrows,
             eddies: false,
         };
-        Ok(Box::new(RrdRecorder::create_3d(path, opts)?))
+        Ok(Box::new(RrdRecorder::<DVec3>::create(path, opts)?))
     }
 
     /// The 2-D figures of the mid-plane, drawn as a 2-D run's are, and the 3-D views.

@@ -25,6 +25,7 @@ use rerun::blueprint::{
     Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView, Spatial3DView,
     TimeSeriesView, Vertical,
 };
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 
 /// The SDK under the names the `rerun` crate gives it (it re-exports `re_sdk` and the
@@ -46,7 +47,9 @@ pub struct RrdOptions {
     pub eddies: bool,
 }
 
-pub struct RrdRecorder {
+/// A Rerun recording of a run in 2-D (`V = DVec2`, Points2D and eddies) or 3-D
+/// (`DVec3`, Points3D), under the same entity paths and scalars.
+pub struct RrdRecorder<V = DVec2> {
     rec: rerun::RecordingStream,
     path: PathBuf,
     opts: RrdOptions,
@@ -61,6 +64,7 @@ pub struct RrdRecorder {
     moving_walls: bool,
     /// The wall pressure probes' names, logged as `pressure_probes/<name>` after every step.
     pressure_probes: Vec<String>,
+    dimension: PhantomData<V>,
 }
 
 const LIQUID: u16 = 0;
@@ -75,7 +79,7 @@ fn class(kind: Kind) -> u16 {
     }
 }
 
-impl RrdRecorder {
+impl RrdRecorder<DVec2> {
     /// Creates the file (so that a bad path fails before the run) and logs the static parts,
     /// for a 2-D run.
     pub fn create(path: &Path, opts: RrdOptions) -> anyhow::Result<Self> {
@@ -84,10 +88,12 @@ impl RrdRecorder {
             .with_contents(["/particles/**", "/walls", "/eddies"]);
         Self::open(path, opts, view.into())
     }
+}
 
+impl RrdRecorder<DVec3> {
     /// The same for a 3-D run: the particles in a 3-D view, with the same entity paths and
     /// scalars as in 2-D (no eddies: they are sought in 2-D runs only).
-    pub fn create_3d(path: &Path, opts: RrdOptions) -> anyhow::Result<RrdRecorder3d> {
+    pub fn create(path: &Path, opts: RrdOptions) -> anyhow::Result<Self> {
         let opts = RrdOptions {
             eddies: false,
             ..opts
@@ -95,9 +101,11 @@ impl RrdRecorder {
         let view = Spatial3DView::new("Particles")
             .with_origin("/")
             .with_contents(["/particles/**", "/walls"]);
-        Ok(RrdRecorder3d(Self::open(path, opts, view.into())?))
+        Self::open(path, opts, view.into())
     }
+}
 
+impl<V> RrdRecorder<V> {
     fn open(path: &Path, opts: RrdOptions, particles: ContainerLike) -> anyhow::Result<Self> {
         // Fail early, with the path, where the SDK would only report later.
         std::fs::File::create(path)
@@ -132,6 +140,7 @@ impl RrdRecorder {
             walls_logged: None,
             moving_walls: false,
             pressure_probes: Vec::new(),
+            dimension: PhantomData,
         })
     }
 
@@ -170,7 +179,7 @@ impl RrdRecorder {
     }
 
     /// `probes/<name>`: each probe's concentration in the frame.
-    fn log_probes<V>(&self, f: &Frame<V>) -> anyhow::Result<()> {
+    fn log_probes(&self, f: &Frame<V>) -> anyhow::Result<()> {
         for probe in &f.probes {
             self.rec.log(
                 format!("probes/{}", probe.name),
@@ -314,11 +323,6 @@ impl Consumer for RrdRecorder {
     }
 }
 
-/// The recording of a 3-D run ([`RrdRecorder::create_3d`]): the particles and walls as
-/// Points3D under the 2-D recording's entity paths, with the same per-particle fields and
-/// scalars.
-pub struct RrdRecorder3d(RrdRecorder);
-
 /// A recording a window starts and stops while its run goes on: the 2-D and the 3-D
 /// recorder, fed from the window's consumer.
 pub trait Recording<V>: Consumer<V> {
@@ -326,21 +330,15 @@ pub trait Recording<V>: Consumer<V> {
     fn finish(self: Box<Self>) -> anyhow::Result<()>;
 }
 
-impl Recording<DVec2> for RrdRecorder {
+impl<V: Vector> Recording<V> for RrdRecorder<V>
+where
+    RrdRecorder<V>: Consumer<V>,
+{
     fn path(&self) -> &Path {
-        RrdRecorder::path(self)
+        &self.path
     }
     fn finish(self: Box<Self>) -> anyhow::Result<()> {
-        RrdRecorder::finish(*self)
-    }
-}
-
-impl Recording<DVec3> for RrdRecorder3d {
-    fn path(&self) -> &Path {
-        self.0.path()
-    }
-    fn finish(self: Box<Self>) -> anyhow::Result<()> {
-        self.0.finish()
+        self.flush()
     }
 }
 
@@ -359,18 +357,20 @@ pub fn finish_recording<V>(
     }
 }
 
-impl Consumer<DVec3> for RrdRecorder3d {
+/// The particles and walls as Points3D under the 2-D recording's entity paths, with the
+/// same per-particle fields and scalars.
+impl Consumer<DVec3> for RrdRecorder<DVec3> {
     fn on_start(&mut self, header: &RunHeader<DVec3>) -> anyhow::Result<()> {
-        self.0.d0 = header.d0();
+        self.d0 = header.d0();
         Ok(())
     }
 
     fn on_step(&mut self, s: &StepStats) -> anyhow::Result<()> {
-        self.0.log_step(s)
+        self.log_step(s)
     }
 
     fn on_frame(&mut self, f: &Frame<DVec3>) -> anyhow::Result<()> {
-        let this = &mut self.0;
+        let this = self;
         this.set_time(f.step, f.time);
         let radius = 0.5 * this.d0 as f32;
         let at = |i: usize| {
@@ -410,6 +410,6 @@ impl Consumer<DVec3> for RrdRecorder3d {
     }
 
     fn on_end(&mut self, _end: &RunEnd<DVec3>) -> anyhow::Result<()> {
-        self.0.flush()
+        self.flush()
     }
 }
