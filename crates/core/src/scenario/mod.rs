@@ -324,6 +324,18 @@ pub struct StabilizationSpec {
     pub projection: Projection,
 }
 
+impl StabilizationSpec {
+    /// The pressure-gradient model with its repulsion; `None` where `pressure_repulsion`
+    /// or `space_potential_particles` is set on a model that has no p̂ repulsion.
+    pub fn gradient(&self) -> Option<crate::solver::Gradient> {
+        let repulsion = crate::solver::Repulsion {
+            factor: self.pressure_repulsion,
+            space_potential_particles: self.space_potential_particles,
+        };
+        crate::solver::Gradient::of(self.pressure_gradient, repulsion)
+    }
+}
+
 impl Default for StabilizationSpec {
     fn default() -> Self {
         Self {

@@ -1,7 +1,7 @@
 //! Correction (8), (12): the pressures from the PPE's solution, then the pressure
 //! gradient corrects u* and r* into the step's velocities and positions.
 
-use super::{NONE, Particles, PpeSystem, Predicted, PressureGradient, StepContext, WallPressure};
+use super::{Gradient, NONE, Particles, PpeSystem, Predicted, StepContext, WallPressure};
 use crate::geometry::NeighborList;
 use crate::operators;
 use crate::space::{Periodicity, Vector};
@@ -127,14 +127,14 @@ fn pressure_gradients<V: Vector>(
     let (kind, pressure) = (&parts.kind, &parts.pressure);
     let re_g2 = k.gradient.re * k.gradient.re;
     let p_hat = |i: usize| min_neighbour_pressure(i, kind, pressure, nb, (pos, per), ppe, re_g2);
-    match cx.p.stabilization.pressure_gradient {
-        PressureGradient::MinNeighbour => (0..cx.n_fluid)
+    match cx.p.stabilization.gradient {
+        Gradient::MinNeighbour => (0..cx.n_fluid)
             .into_par_iter()
             .map(|i| operators::gradient(i, nb.of(i), pos, per, pressure, p_hat(i), &k.gradient))
             .collect(),
         // Khayyer & Gotoh's (2008) corrected gradient:
         // (D/n0) Σ_j (p_i + p_j − p̂_i − p̂_j) r_ij/|r_ij|² w, antisymmetric in i and j.
-        PressureGradient::Cmps => {
+        Gradient::Cmps => {
             // p − p̂ of every particle in the pressure solve (fluid and pressure walls).
             let excess: Vec<f64> = (0..parts.len())
                 .into_par_iter()
@@ -153,14 +153,14 @@ fn pressure_gradients<V: Vector>(
                 })
                 .collect()
         }
-        PressureGradient::MinDynamic | PressureGradient::CorrectedMinDynamic => {
-            let model = if cx.p.stabilization.pressure_gradient == PressureGradient::MinDynamic {
+        Gradient::MinDynamic(r) | Gradient::CorrectedMinDynamic(r) => {
+            let model = if matches!(cx.p.stabilization.gradient, Gradient::MinDynamic(_)) {
                 operators::min_dynamic_gradient
             } else {
                 operators::corrected_min_dynamic_gradient
             };
-            let repulsion = cx.p.stabilization.pressure_repulsion;
-            let spp = cx.p.stabilization.space_potential_particles;
+            let repulsion = r.factor;
+            let spp = r.space_potential_particles;
             (0..cx.n_fluid)
                 .into_par_iter()
                 .map(|i| {
@@ -188,11 +188,11 @@ fn pressure_gradients<V: Vector>(
                 })
                 .collect()
         }
-        PressureGradient::Plain => (0..cx.n_fluid)
+        Gradient::Plain => (0..cx.n_fluid)
             .into_par_iter()
             .map(|i| operators::gradient(i, nb.of(i), pos, per, pressure, pressure[i], &k.gradient))
             .collect(),
-        PressureGradient::Corrected => (0..cx.n_fluid)
+        Gradient::Corrected => (0..cx.n_fluid)
             .into_par_iter()
             .map(|i| {
                 let in_grad = |j: usize| ppe.in_pressure(kind, j);

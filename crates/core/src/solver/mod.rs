@@ -240,9 +240,10 @@ pub struct Stabilization {
     pub collision_distance: f64,
     /// Coefficient of restitution of those collisions.
     pub collision_restitution: f64,
-    /// Which pressure-gradient model corrects the velocities; see [`PressureGradient`].
+    /// Which pressure-gradient model corrects the velocities, with the settings only it
+    /// reads; see [`Gradient`].
     #[serde(default)]
-    pub pressure_gradient: PressureGradient,
+    pub gradient: Gradient,
     /// A of the particle shifting of Lind et al. (2012), δr_i = −A d0 |u_i| Δt ∇C_i, that
     /// keeps the particles evenly spaced; 0 = off (the paper's scheme).
     #[serde(default)]
@@ -258,23 +259,11 @@ pub struct Stabilization {
     /// The pressure imposed on the free-surface particles; see [`FreeSurfacePressure`].
     #[serde(default)]
     pub free_surface_pressure: FreeSurfacePressure,
-    /// The factor on the p̂ repulsion (p_i − p̂_i) Σ r_ij w/r² of the `min-dynamic` and
-    /// `corrected-min-dynamic` gradients; 1 is Koshizuka & Oka's full repulsion, 0 none.
-    /// No shipped scenario changes it; the preset `quiet-calibrated` halves it, its one
-    /// constant calibrated on the lock exchange (docs/schemes.md).
-    #[serde(default = "full_repulsion")]
-    pub pressure_repulsion: f64,
     /// The threshold distance, in d0, of Dynamic Stabilization (Tsuruta, Khayyer & Gotoh
     /// 2013, Comput. Fluids 82): after the correction, every pair of particles closer
     /// than it is pushed back apart to it within the step, momentum kept; 0 = off.
     #[serde(default)]
     pub dynamic_stabilization: f64,
-    /// Space potential particles (Tsuruta, Khayyer & Gotoh 2015, Int. J. Comput. Fluid
-    /// Dyn. 29) in the `min-dynamic` and `corrected-min-dynamic` gradients: a free-surface
-    /// particle short of n0 gets one virtual neighbour at p = 0 where its number density
-    /// is missing, so that surface particles are pushed apart as interior ones are.
-    #[serde(default)]
-    pub space_potential_particles: bool,
     /// How the pressure keeps the number density at n0; see [`Projection`].
     #[serde(default)]
     pub projection: Projection,
@@ -299,8 +288,77 @@ pub enum Projection {
     NumberDensityConstraint,
 }
 
-fn full_repulsion() -> f64 {
-    1.0
+/// The pressure-gradient model of the correction, carrying the settings that only it
+/// reads, so that a setting on a model that ignores it cannot be written (the scenario's
+/// flat `pressure_gradient`, `pressure_repulsion` and `space_potential_particles` are
+/// checked and built into it).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Gradient {
+    /// [`PressureGradient::MinNeighbour`], the paper's scheme.
+    #[default]
+    MinNeighbour,
+    /// [`PressureGradient::Cmps`].
+    Cmps,
+    /// [`PressureGradient::Plain`].
+    Plain,
+    /// [`PressureGradient::Corrected`].
+    Corrected,
+    /// [`PressureGradient::MinDynamic`] with its repulsion.
+    MinDynamic(Repulsion),
+    /// [`PressureGradient::CorrectedMinDynamic`] with its repulsion.
+    CorrectedMinDynamic(Repulsion),
+}
+
+/// The p̂ repulsion (p_i − p̂_i) Σ r_ij w/r² of the `min-dynamic` gradients.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Repulsion {
+    /// The factor on it; 1 is Koshizuka & Oka's full repulsion, 0 none. No shipped
+    /// scenario changes it; the preset `quiet-calibrated` halves it, its one constant
+    /// calibrated on the lock exchange (docs/schemes.md).
+    pub factor: f64,
+    /// Space potential particles (Tsuruta, Khayyer & Gotoh 2015, Int. J. Comput. Fluid
+    /// Dyn. 29): a free-surface particle short of n0 gets one virtual neighbour at p = 0
+    /// where its number density is missing, so that surface particles are pushed apart as
+    /// interior ones are.
+    pub space_potential_particles: bool,
+}
+
+impl Default for Repulsion {
+    fn default() -> Self {
+        Self {
+            factor: 1.0,
+            space_potential_particles: false,
+        }
+    }
+}
+
+impl Gradient {
+    /// The model's name, as the scenario writes it.
+    pub fn model(&self) -> PressureGradient {
+        match self {
+            Gradient::MinNeighbour => PressureGradient::MinNeighbour,
+            Gradient::Cmps => PressureGradient::Cmps,
+            Gradient::Plain => PressureGradient::Plain,
+            Gradient::Corrected => PressureGradient::Corrected,
+            Gradient::MinDynamic(_) => PressureGradient::MinDynamic,
+            Gradient::CorrectedMinDynamic(_) => PressureGradient::CorrectedMinDynamic,
+        }
+    }
+
+    /// The model `model` with `repulsion` where it has one; `None` where a repulsion other
+    /// than the full one without space potential particles is given to a model that has none.
+    pub fn of(model: PressureGradient, repulsion: Repulsion) -> Option<Gradient> {
+        Some(match model {
+            PressureGradient::MinDynamic => Gradient::MinDynamic(repulsion),
+            PressureGradient::CorrectedMinDynamic => Gradient::CorrectedMinDynamic(repulsion),
+            _ if repulsion != Repulsion::default() => return None,
+            PressureGradient::MinNeighbour => Gradient::MinNeighbour,
+            PressureGradient::Cmps => Gradient::Cmps,
+            PressureGradient::Plain => Gradient::Plain,
+            PressureGradient::Corrected => Gradient::Corrected,
+        })
+    }
 }
 
 /// The Dirichlet value of the PPE on the free-surface particles (24).
@@ -999,4 +1057,35 @@ fn check_particles<V: Vector>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod gradient_tests {
+    use super::{Gradient, PressureGradient, Repulsion};
+
+    #[test]
+    fn a_repulsion_is_carried_by_the_min_dynamic_models_only() {
+        let half = Repulsion {
+            factor: 0.5,
+            space_potential_particles: true,
+        };
+        assert_eq!(
+            Gradient::of(PressureGradient::MinDynamic, half),
+            Some(Gradient::MinDynamic(half))
+        );
+        assert_eq!(
+            Gradient::of(PressureGradient::CorrectedMinDynamic, half).map(|g| g.model()),
+            Some(PressureGradient::CorrectedMinDynamic)
+        );
+        for model in [
+            PressureGradient::MinNeighbour,
+            PressureGradient::Cmps,
+            PressureGradient::Plain,
+            PressureGradient::Corrected,
+        ] {
+            assert_eq!(Gradient::of(model, half), None, "{model:?}");
+            let plain = Gradient::of(model, Repulsion::default()).unwrap();
+            assert_eq!(plain.model(), model);
+        }
+    }
 }

@@ -168,6 +168,8 @@ impl Scenario {
                 ),
             ));
         }
+        // The repulsion's settings belong to the `min-dynamic` models only
+        // (`Gradient::of` builds the solver's model from them).
         let dynamic = matches!(
             st.pressure_gradient,
             PressureGradient::MinDynamic | PressureGradient::CorrectedMinDynamic
