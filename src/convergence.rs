@@ -223,7 +223,7 @@ pub fn collect(out: &Path, levels: &[u32], scenario: &str) -> anyhow::Result<Con
                 );
             }
         }
-        // Issue 30's convergence measures: the surge's reach at 0.6 s (the nearest frame
+        // The convergence measures: the surge's reach at 0.6 s (the nearest frame
         // within 0.02 s, as `validate`'s paper-convergence reads it) and the deposit at
         // the end (the paper's case: 1 s).
         let surge = read_surge(&dir)?;

@@ -157,7 +157,7 @@ impl Report {
 
     /// The one line a finished run prints: its steps, time and wall time.
     pub fn end_line(&self) -> String {
-        fn line<V>(e: &RunEnd<V>) -> String {
+        fn line<V: Vector>(e: &RunEnd<V>) -> String {
             format!(
                 "{} steps to t = {:.4} s in {:.2} s wall time ({:.2} ms/step)",
                 e.steps, e.time, e.wall_seconds, e.timings.ms_per_step

@@ -377,9 +377,10 @@ pub struct BodyLog {
 
 impl BodyLog {
     pub const HEADER: &'static str = "time_s,step,body,dx_m,dy_m,angle_rad,vx_m_s,vy_m_s,angular_velocity_rad_s,force_x_n_m,force_y_n_m,torque_n_m_m,viscous_force_x_n_m,viscous_force_y_n_m,viscous_torque_n_m_m,left";
-    /// The 3-D file: z displacement and velocity (zero: bodies move in x and y) and the
-    /// forces' z, forces in N and torques about z in N m (not per metre of depth).
-    pub const HEADER_3D: &'static str = "time_s,step,body,dx_m,dy_m,dz_m,angle_rad,vx_m_s,vy_m_s,vz_m_s,angular_velocity_rad_s,force_x_n,force_y_n,force_z_n,torque_z_n_m,viscous_force_x_n,viscous_force_y_n,viscous_force_z_n,viscous_torque_z_n_m,left";
+    /// The 3-D file: every vector with its z, forces in N and torques in N m (not per
+    /// metre of depth), the orientation as its rotation vector (axis times angle, rad) and
+    /// the angular velocity and torques as vectors.
+    pub const HEADER_3D: &'static str = "time_s,step,body,dx_m,dy_m,dz_m,rotation_x_rad,rotation_y_rad,rotation_z_rad,vx_m_s,vy_m_s,vz_m_s,angular_velocity_x_rad_s,angular_velocity_y_rad_s,angular_velocity_z_rad_s,force_x_n,force_y_n,force_z_n,torque_x_n_m,torque_y_n_m,torque_z_n_m,viscous_force_x_n,viscous_force_y_n,viscous_force_z_n,viscous_torque_x_n_m,viscous_torque_y_n_m,viscous_torque_z_n_m,left";
 
     /// `resumed`: append to the file the run's first part wrote ([`History::keep`]).
     pub fn new(path: &Path, resumed: bool) -> Self {
@@ -404,7 +405,12 @@ fn csv_cell(s: &str) -> String {
 
 /// The components of `v`, each as `{:.6e}` followed by a comma.
 fn components<V: Vector>(v: V) -> String {
-    (0..V::DIM).map(|k| format!("{:.6e},", v.axis(k))).collect()
+    cells((0..V::DIM).map(|k| v.axis(k)))
+}
+
+/// Numbers, each as `{:.6e}` followed by a comma.
+fn cells(values: impl IntoIterator<Item = f64>) -> String {
+    values.into_iter().map(|x| format!("{x:.6e},")).collect()
 }
 
 impl<V: Vector> Consumer<V> for BodyLog {
@@ -444,20 +450,20 @@ impl<V: Vector> Consumer<V> for BodyLog {
         );
         let mut text = String::new();
         for (name, b) in self.names.iter().zip(&f.bodies) {
-            // The 2-D line as it always was: each vector's components, then its scalar.
+            // Each vector's components, then its angular partner's (one in 2-D).
             let _ = writeln!(
                 text,
-                "{:.6},{},{name},{}{:.6e},{}{:.6e},{}{:.6e},{}{:.6e},{}",
+                "{:.6},{},{name},{}{}{}{}{}{}{}{}{}",
                 f.time,
                 f.step,
                 components(b.displacement),
-                b.angle,
+                cells(V::orientation_components(b.angle)),
                 components(b.velocity),
-                b.angular_velocity,
+                cells(V::angular_components(b.angular_velocity)),
                 components(b.force),
-                b.torque,
+                cells(V::angular_components(b.torque)),
                 components(b.viscous_force),
-                b.viscous_torque,
+                cells(V::angular_components(b.viscous_torque)),
                 u8::from(b.left)
             );
         }

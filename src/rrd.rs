@@ -105,7 +105,7 @@ impl RrdRecorder<DVec3> {
     }
 }
 
-impl<V> RrdRecorder<V> {
+impl<V: Vector> RrdRecorder<V> {
     fn open(path: &Path, opts: RrdOptions, particles: ContainerLike) -> anyhow::Result<Self> {
         // Fail early, with the path, where the SDK would only report later.
         std::fs::File::create(path)
@@ -325,7 +325,7 @@ impl Consumer for RrdRecorder {
 
 /// A recording a window starts and stops while its run goes on: the 2-D and the 3-D
 /// recorder, fed from the window's consumer.
-pub trait Recording<V>: Consumer<V> {
+pub trait Recording<V: Vector>: Consumer<V> {
     fn path(&self) -> &Path;
     fn finish(self: Box<Self>) -> anyhow::Result<()>;
 }
@@ -344,7 +344,7 @@ where
 
 /// Takes the recording out of `slot` and finishes it: its path, or `None` where none was
 /// going (it had ended with the run).
-pub fn finish_recording<V>(
+pub fn finish_recording<V: Vector>(
     slot: &std::sync::Mutex<Option<Box<dyn Recording<V>>>>,
 ) -> anyhow::Result<Option<PathBuf>> {
     match slot.lock().unwrap().take() {

@@ -13,12 +13,12 @@ pub const QUEUE: usize = 256;
 
 /// A stream being wired: the broadcaster the solver will publish into, and the
 /// consumers attached to it so far.
-pub struct Wiring<V = DVec2> {
+pub struct Wiring<V: Vector = DVec2> {
     stream: Broadcaster<V>,
     attached: Vec<(String, JoinHandle<anyhow::Result<()>>)>,
 }
 
-impl<V> Default for Wiring<V> {
+impl<V: Vector> Default for Wiring<V> {
     fn default() -> Self {
         Self {
             stream: Broadcaster::default(),

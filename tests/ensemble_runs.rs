@@ -170,7 +170,7 @@ fn a_convergence_study_runs_each_level_once_and_tabulates_them() {
         "{csv}"
     );
     assert!(csv.contains("\nprobe_A_arrival,s,") && csv.contains("\nrun_up_left,m,"));
-    // Issue 30's measures: a row each (empty cells where a level has no surge by 0.6 s).
+    // The convergence measures: a row each (empty cells where a level has no surge by 0.6 s).
     for q in [
         "surge_left_reach_at_0.6s",
         "surge_right_reach_at_0.6s",

@@ -513,7 +513,7 @@ fn a_3d_wall_pressure_probe_reads_the_bed_under_still_water() {
 
 /// A 3-D body moved by its `motion` table (a paddle above the water, pushed along x) is in
 /// `bodies.csv` with the 3-D columns: its displacement the table's, z and its velocity's z
-/// zero (bodies move in x and y), forces in N.
+/// zero (the table moves it in x and y), forces in N.
 #[test]
 fn a_3d_body_follows_its_motion_table_into_bodies_csv() {
     let paddle = format!(
@@ -534,8 +534,10 @@ fn a_3d_body_follows_its_motion_table_into_bodies_csv() {
         .filter(|&(k, _)| k != 2)
         .map(|(_, c)| c.parse().unwrap())
         .collect();
-    // time, step, dx, dy, dz, angle, vx, vy, vz, …: at t the table's dx = 0.1 t.
-    let (t, dx, dy, dz, vx, vz) = (last[0], last[2], last[3], last[4], last[6], last[8]);
+    // time, step, dx, dy, dz, the rotation vector's three, vx, vy, vz, …: at t the table's
+    // dx = 0.1 t, and no turn.
+    let (t, dx, dy, dz, vx, vz) = (last[0], last[2], last[3], last[4], last[8], last[10]);
+    assert_eq!(&last[5..8], &[0.0, 0.0, 0.0]);
     assert!(t >= 0.03 - 1e-9, "t = {t}");
     // 1e-6 m: the file's six digits.
     assert!((dx - 0.1 * t).abs() < 1e-6, "dx {dx} at t = {t}");

@@ -97,7 +97,15 @@ impl<V: Vector> Consumer<V> for BodyMotionFigure {
                     .points
                     .push([f.time, b.displacement.x(), b.displacement.y()]);
                 if trace.turns {
-                    trace.angles.push([f.time, b.angle.to_degrees()]);
+                    // The angle about z in 2-D, the turn's angle in 3-D.
+                    let turn = V::orientation_components(b.angle);
+                    let angle = turn
+                        .iter()
+                        .map(|a| a * a)
+                        .sum::<f64>()
+                        .sqrt()
+                        .copysign(turn[turn.len() - 1]);
+                    trace.angles.push([f.time, angle.to_degrees()]);
                 }
             }
         }

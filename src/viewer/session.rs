@@ -23,14 +23,14 @@ use std::time::Instant;
 
 /// A frame of the history with the eddies found in it (ids of the tracker: names stick to
 /// ids, so a pair named later is labelled in its earlier frames too; none in 3-D).
-pub struct ViewFrame<V = DVec2> {
+pub struct ViewFrame<V: Vector = DVec2> {
     pub frame: Arc<Frame<V>>,
     pub eddies: Vec<TrackedEddy>,
     /// Its index among the tracker's frames (a name passed on later holds from a frame on).
     pub tracked_index: usize,
 }
 
-impl<V> Clone for ViewFrame<V> {
+impl<V: Vector> Clone for ViewFrame<V> {
     fn clone(&self) -> Self {
         Self {
             frame: self.frame.clone(),
@@ -141,7 +141,7 @@ pub fn history_frames<V>(asked: usize, particles: usize) -> usize {
 }
 
 /// What the window reads; written by the feed's consumer thread.
-pub struct FeedData<V = DVec2> {
+pub struct FeedData<V: Vector = DVec2> {
     /// The last frames, oldest first, at most `capacity` of them.
     pub frames: VecDeque<ViewFrame<V>>,
     pub capacity: usize,
@@ -156,7 +156,7 @@ pub struct FeedData<V = DVec2> {
     rate_mark: Option<(Instant, u64)>,
 }
 
-impl<V> FeedData<V> {
+impl<V: Vector> FeedData<V> {
     pub fn newest(&self) -> Option<&ViewFrame<V>> {
         self.frames.back()
     }

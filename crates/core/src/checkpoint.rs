@@ -15,8 +15,8 @@ const FORMAT: &str = "sediment-mps checkpoint";
 const FORMAT_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(bound(deserialize = "V: Vector"))]
-pub struct Checkpoint<V = DVec2> {
+#[serde(bound(deserialize = "V: Vector", serialize = "V: Vector"))]
+pub struct Checkpoint<V: Vector = DVec2> {
     pub format: String,
     pub format_version: u32,
     pub program_version: String,

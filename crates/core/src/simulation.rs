@@ -536,7 +536,7 @@ pub struct CollectedRun<V: Vector = DVec2> {
 
 type Shared<T> = Arc<Mutex<Vec<T>>>;
 
-struct Collect<V>(Shared<Arc<Frame<V>>>, Shared<PressureSample>);
+struct Collect<V: Vector>(Shared<Arc<Frame<V>>>, Shared<PressureSample>);
 
 impl<V: Vector> Consumer<V> for Collect<V> {
     fn on_frame(&mut self, f: &Frame<V>) -> anyhow::Result<()> {

@@ -7,11 +7,49 @@
 //! its arithmetic in the same order as the solver's 2-D code always did, so 2-D results
 //! stay bit for bit what they were.
 
-use glam::{DVec2, DVec3};
+use glam::{DMat3, DQuat, DVec2, DVec3};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// An angular velocity, torque or angular acceleration: about z in 2-D (`f64`), a vector
+/// in 3-D (`DVec3`), so that a 3-D body can turn about any axis.
+pub trait Angular:
+    Copy
+    + Debug
+    + Default
+    + PartialEq
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+    + Serialize
+    + DeserializeOwned
+{
+}
+
+impl<T> Angular for T where
+    T: Copy
+        + Debug
+        + Default
+        + PartialEq
+        + Send
+        + Sync
+        + 'static
+        + Add<Output = T>
+        + Sub<Output = T>
+        + Mul<f64, Output = T>
+        + Div<f64, Output = T>
+        + AddAssign
+        + Serialize
+        + DeserializeOwned
+{
+}
 
 /// A position or velocity in the solver's space.
 pub trait Vector:
@@ -64,14 +102,51 @@ pub trait Vector:
         self.axis(1)
     }
     fn set_axis(&mut self, k: usize, v: f64);
-    /// The vector turned by `angle` (rad, anticlockwise) about the z axis: in 2-D the
-    /// plane's rotation, in 3-D its (x, y) turned and z kept (bodies turn about z only).
-    fn rotated_about_z(self, angle: f64) -> Self;
-    /// ω ẑ × `self`: the velocity of a point at `self` from the centre of a rotation at ω
-    /// about z.
-    fn z_cross(self, omega: f64) -> Self;
-    /// (`self` × `f`)·ẑ: the torque about z of the force `f` acting at `self`.
-    fn torque_z(self, f: Self) -> f64;
+    /// Angular velocities, torques and angular accelerations ([`Angular`]).
+    type Angular: Angular;
+    /// A body's orientation from its place in the scenario: an angle (rad, anticlockwise)
+    /// in 2-D, a unit quaternion in 3-D; the default is no rotation.
+    type Orientation: Copy
+        + Debug
+        + Default
+        + PartialEq
+        + Send
+        + Sync
+        + Serialize
+        + DeserializeOwned;
+    /// The vector turned by `o`.
+    fn rotated(self, o: Self::Orientation) -> Self;
+    /// ω × `self`: the velocity of a point at `self` from the centre of a rotation at ω.
+    fn spun(self, omega: Self::Angular) -> Self;
+    /// `self` × `f`: the torque of the force `f` acting at `self`.
+    fn moment(self, f: Self) -> Self::Angular;
+    /// The acceleration of a body point at `r` from the reference point of a body whose
+    /// reference point accelerates at `a` and which turns at ω with angular acceleration α:
+    /// a + α × r + ω × (ω × r) (the rigid motion's, centripetal part included).
+    fn point_acceleration(a: Self, r: Self, omega: Self::Angular, alpha: Self::Angular) -> Self;
+    /// `o` turned on at ω for `dt`.
+    fn turned(o: Self::Orientation, omega: Self::Angular, dt: f64) -> Self::Orientation;
+    /// The turn by `angle` (rad, right-handed) about the unit `axis` (in 2-D the z axis,
+    /// the only one there is), and the angular velocity `rate` about it.
+    fn about(axis: DVec3, angle: f64) -> Self::Orientation;
+    fn rate_about(axis: DVec3, rate: f64) -> Self::Angular;
+    /// The part of ω about z (all of it in 2-D): a planar body's.
+    fn about_z(omega: Self::Angular) -> Self::Angular;
+    /// The angular acceleration of a free rigid body at orientation `o` turning at ω under
+    /// `torque`, with `principal` moments of inertia about its own x, y and z axes (as it
+    /// stands in the scenario): Euler's equations, I α = τ − ω × I ω with I = R I_b Rᵀ.
+    /// In 2-D, τ / I_z.
+    fn rigid_acceleration(
+        o: Self::Orientation,
+        omega: Self::Angular,
+        torque: Self::Angular,
+        principal: [f64; 3],
+    ) -> Self::Angular;
+    /// The components of an angular quantity (one in 2-D, three in 3-D), for the records.
+    fn angular_components(a: Self::Angular) -> Vec<f64>;
+    /// An orientation as components: the angle in 2-D, the rotation vector (axis times
+    /// angle, rad) in 3-D.
+    fn orientation_components(o: Self::Orientation) -> Vec<f64>;
     /// `m += w r ⊗ r`, for the corrective matrix.
     fn add_outer(m: &mut Self::Symmetric, r: Self, w: f64);
     /// `m / n0` inverted times `s / n0`, or `None` where det(m / n0) is below a quarter of
@@ -134,17 +209,45 @@ impl Vector for DVec2 {
     fn set_axis(&mut self, k: usize, v: f64) {
         self[k] = v;
     }
+    type Angular = f64;
+    type Orientation = f64;
     #[inline]
-    fn rotated_about_z(self, angle: f64) -> Self {
+    fn rotated(self, angle: f64) -> Self {
         DVec2::from_angle(angle).rotate(self)
     }
     #[inline]
-    fn z_cross(self, omega: f64) -> Self {
+    fn spun(self, omega: f64) -> Self {
         omega * self.perp()
     }
     #[inline]
-    fn torque_z(self, f: Self) -> f64 {
+    fn moment(self, f: Self) -> f64 {
         self.perp_dot(f)
+    }
+    #[inline]
+    fn point_acceleration(a: Self, r: Self, omega: f64, alpha: f64) -> Self {
+        a + r.spun(alpha) - r * (omega * omega)
+    }
+    #[inline]
+    fn turned(angle: f64, omega: f64, dt: f64) -> f64 {
+        angle + dt * omega
+    }
+    fn about(_axis: DVec3, angle: f64) -> f64 {
+        angle
+    }
+    fn rate_about(_axis: DVec3, rate: f64) -> f64 {
+        rate
+    }
+    fn about_z(omega: f64) -> f64 {
+        omega
+    }
+    fn rigid_acceleration(_o: f64, _omega: f64, torque: f64, principal: [f64; 3]) -> f64 {
+        torque / principal[2]
+    }
+    fn angular_components(a: f64) -> Vec<f64> {
+        vec![a]
+    }
+    fn orientation_components(angle: f64) -> Vec<f64> {
+        vec![angle]
     }
     #[inline]
     fn add_outer(m: &mut [f64; 3], r: Self, w: f64) {
@@ -219,17 +322,51 @@ impl Vector for DVec3 {
     fn set_axis(&mut self, k: usize, v: f64) {
         self[k] = v;
     }
+    type Angular = DVec3;
+    type Orientation = DQuat;
     #[inline]
-    fn rotated_about_z(self, angle: f64) -> Self {
-        self.truncate().rotated_about_z(angle).extend(self.z)
+    fn rotated(self, o: DQuat) -> Self {
+        o * self
     }
     #[inline]
-    fn z_cross(self, omega: f64) -> Self {
-        self.truncate().z_cross(omega).extend(0.0)
+    fn spun(self, omega: DVec3) -> Self {
+        omega.cross(self)
     }
     #[inline]
-    fn torque_z(self, f: Self) -> f64 {
-        self.truncate().torque_z(f.truncate())
+    fn moment(self, f: Self) -> DVec3 {
+        self.cross(f)
+    }
+    #[inline]
+    fn point_acceleration(a: Self, r: Self, omega: DVec3, alpha: DVec3) -> Self {
+        a + alpha.cross(r) + omega.cross(omega.cross(r))
+    }
+    fn turned(o: DQuat, omega: DVec3, dt: f64) -> DQuat {
+        let turn = omega * dt;
+        if turn == DVec3::ZERO {
+            return o;
+        }
+        // The exact turn at a constant ω over the step, renormalised against drift.
+        (DQuat::from_scaled_axis(turn) * o).normalize()
+    }
+    fn about(axis: DVec3, angle: f64) -> DQuat {
+        DQuat::from_axis_angle(axis, angle)
+    }
+    fn rate_about(axis: DVec3, rate: f64) -> DVec3 {
+        axis * rate
+    }
+    fn about_z(omega: DVec3) -> DVec3 {
+        DVec3::new(0.0, 0.0, omega.z)
+    }
+    fn rigid_acceleration(o: DQuat, omega: DVec3, torque: DVec3, principal: [f64; 3]) -> DVec3 {
+        let r = DMat3::from_quat(o);
+        let inertia = r * DMat3::from_diagonal(DVec3::from(principal)) * r.transpose();
+        inertia.inverse() * (torque - omega.cross(inertia * omega))
+    }
+    fn angular_components(a: DVec3) -> Vec<f64> {
+        a.to_array().to_vec()
+    }
+    fn orientation_components(o: DQuat) -> Vec<f64> {
+        o.to_scaled_axis().to_array().to_vec()
     }
     #[inline]
     fn add_outer(m: &mut [f64; 6], r: Self, w: f64) {
@@ -390,17 +527,54 @@ mod tests {
     }
 
     /// Turning about z: a quarter turn takes x to y in both dimensions and keeps z; the
-    /// torque of a unit y force at unit x is 1; ω ẑ × x̂ = ω ŷ.
+    /// torque of a unit y force at unit x is 1 about z; ω ẑ × x̂ = ω ŷ. In 3-D about any
+    /// axis: a quarter turn about x takes y to z, and ω x̂ × ŷ = ω ẑ.
     #[test]
-    fn rotation_and_torque_about_z() {
+    fn rotation_and_torque() {
         let q = std::f64::consts::FRAC_PI_2;
-        assert!((DVec2::X.rotated_about_z(q) - DVec2::Y).length() < 1e-15);
-        let v = DVec3::new(1.0, 0.0, 0.7).rotated_about_z(q);
+        assert!((DVec2::X.rotated(DVec2::about(DVec3::Z, q)) - DVec2::Y).length() < 1e-15);
+        let v = DVec3::new(1.0, 0.0, 0.7).rotated(DVec3::about(DVec3::Z, q));
         assert!((v - DVec3::new(0.0, 1.0, 0.7)).length() < 1e-15);
-        assert_eq!(DVec3::X.torque_z(DVec3::Y), 1.0);
-        assert_eq!(DVec2::X.torque_z(DVec2::Y), 1.0);
-        assert_eq!(DVec3::X.z_cross(2.0), DVec3::new(0.0, 2.0, 0.0));
-        assert_eq!(DVec2::X.z_cross(2.0), DVec2::new(0.0, 2.0));
+        let w = DVec3::Y.rotated(DVec3::about(DVec3::X, q));
+        assert!((w - DVec3::Z).length() < 1e-15);
+        assert_eq!(DVec3::X.moment(DVec3::Y), DVec3::Z);
+        assert_eq!(DVec2::X.moment(DVec2::Y), 1.0);
+        assert_eq!(DVec3::X.spun(DVec3::Z * 2.0), DVec3::new(0.0, 2.0, 0.0));
+        assert_eq!(DVec2::X.spun(2.0), DVec2::new(0.0, 2.0));
+        assert_eq!(DVec3::Y.spun(DVec3::X * 2.0), DVec3::new(0.0, 0.0, 2.0));
+    }
+
+    /// The rigid motion's acceleration: in 2-D and 3-D alike −ω² r towards the axis for a
+    /// point at r ⟂ ω, plus α × r.
+    #[test]
+    fn the_centripetal_and_tangential_accelerations() {
+        let r2 = DVec2::new(0.5, 0.0);
+        assert_eq!(
+            DVec2::point_acceleration(DVec2::ZERO, r2, 2.0, 3.0),
+            DVec2::new(-2.0, 1.5)
+        );
+        let r3 = DVec3::new(0.0, 0.5, 0.0);
+        let a = DVec3::point_acceleration(DVec3::ZERO, r3, DVec3::X * 2.0, DVec3::X * 3.0);
+        assert!((a - DVec3::new(0.0, -2.0, 1.5)).length() < 1e-15, "{a}");
+    }
+
+    /// Turning on at a constant ω: about z it adds ω Δt to the angle in 2-D and 3-D; a body
+    /// spinning about a principal axis needs no torque (Euler's equations), and a torque
+    /// about a principal axis turns it at τ/I whatever its orientation's other axes.
+    #[test]
+    fn turning_on_and_eulers_equations() {
+        assert_eq!(DVec2::turned(0.25, 2.0, 0.5), 1.25);
+        let o = DVec3::turned(DQuat::IDENTITY, DVec3::Z * 2.0, 0.5);
+        assert!((o.to_scaled_axis() - DVec3::Z).length() < 1e-15);
+        let principal = [1.0, 2.0, 3.0];
+        let spin =
+            DVec3::rigid_acceleration(DQuat::IDENTITY, DVec3::Y * 5.0, DVec3::ZERO, principal);
+        assert!(spin.length() < 1e-12, "{spin}");
+        // Turned a quarter about z, the body's own x axis lies along the world's y.
+        let o = DVec3::about(DVec3::Z, std::f64::consts::FRAC_PI_2);
+        let alpha = DVec3::rigid_acceleration(o, DVec3::ZERO, DVec3::Y * 2.0, principal);
+        assert!((alpha - DVec3::Y * 2.0).length() < 1e-12, "{alpha}");
+        assert_eq!(DVec2::rigid_acceleration(0.0, 1.0, 6.0, principal), 2.0);
     }
 
     /// The nearest image across a period of 1 along z: 0.9 − 0.05 is −0.15 away, not

@@ -42,7 +42,7 @@ pub struct PressureSample {
 /// A snapshot of the particles at one output time, in 2-D (`Frame`) or 3-D
 /// (`Frame<DVec3>`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Frame<V = DVec2> {
+pub struct Frame<V: Vector = DVec2> {
     pub time: f64,
     pub step: u64,
     pub pos: Vec<V>,
@@ -77,7 +77,7 @@ pub enum Outcome {
 
 /// The last message of a run.
 #[derive(Clone, Debug)]
-pub struct RunEnd<V = DVec2> {
+pub struct RunEnd<V: Vector = DVec2> {
     pub outcome: Outcome,
     pub steps: u64,
     pub time: f64,
@@ -122,7 +122,7 @@ impl<V> RunHeader<V> {
 }
 
 #[derive(Debug)]
-pub enum Message<V = DVec2> {
+pub enum Message<V: Vector = DVec2> {
     Start(Arc<RunHeader<V>>),
     Step(StepStats),
     /// After each step where the scenario has pressure probes.
@@ -132,7 +132,7 @@ pub enum Message<V = DVec2> {
 }
 
 // Clone whatever V is: the messages hold their data behind `Arc`s.
-impl<V> Clone for Message<V> {
+impl<V: Vector> Clone for Message<V> {
     fn clone(&self) -> Self {
         match self {
             Message::Start(h) => Message::Start(h.clone()),
@@ -146,7 +146,7 @@ impl<V> Clone for Message<V> {
 
 /// A consumer of the solver's stream. Each runs on a thread of its own, so a slow one
 /// holds up neither the solver (beyond its bounded queue) nor the other consumers.
-pub trait Consumer<V = DVec2>: Send {
+pub trait Consumer<V: Vector = DVec2>: Send {
     /// The run header, before anything else.
     fn on_start(&mut self, _header: &RunHeader<V>) -> anyhow::Result<()> {
         Ok(())
@@ -173,12 +173,12 @@ pub enum Delivery {
 }
 
 /// The mailbox of a [`Delivery::Latest`] subscriber.
-pub struct Mailbox<V = DVec2> {
+pub struct Mailbox<V: Vector = DVec2> {
     slot: Mutex<MailboxSlot<V>>,
     ready: Condvar,
 }
 
-impl<V> Default for Mailbox<V> {
+impl<V: Vector> Default for Mailbox<V> {
     fn default() -> Self {
         Self {
             slot: Mutex::new(MailboxSlot {
@@ -193,7 +193,7 @@ impl<V> Default for Mailbox<V> {
     }
 }
 
-struct MailboxSlot<V> {
+struct MailboxSlot<V: Vector> {
     header: Option<Arc<RunHeader<V>>>,
     header_taken: bool,
     frame: Option<Arc<Frame<V>>>,
@@ -201,7 +201,7 @@ struct MailboxSlot<V> {
     closed: bool,
 }
 
-impl<V> Mailbox<V> {
+impl<V: Vector> Mailbox<V> {
     /// The newest frame, if one arrived since the last call, without waiting.
     pub fn take_frame(&self) -> Option<Arc<Frame<V>>> {
         self.slot.lock().unwrap().frame.take()
@@ -251,7 +251,7 @@ impl<V> Mailbox<V> {
     }
 }
 
-enum Subscriber<V> {
+enum Subscriber<V: Vector> {
     Every {
         name: String,
         tx: SyncSender<Message<V>>,
@@ -260,13 +260,13 @@ enum Subscriber<V> {
 }
 
 /// The solver's side of the stream: fans each message out to every subscriber.
-pub struct Broadcaster<V = DVec2> {
+pub struct Broadcaster<V: Vector = DVec2> {
     subscribers: Vec<Subscriber<V>>,
     /// Names of `Every` consumers that went away before the end (they failed).
     lost: Vec<String>,
 }
 
-impl<V> Default for Broadcaster<V> {
+impl<V: Vector> Default for Broadcaster<V> {
     fn default() -> Self {
         Self {
             subscribers: Vec::new(),
@@ -372,7 +372,7 @@ impl<V: Vector> Broadcaster<V> {
     }
 }
 
-fn dispatch<V>(consumer: &mut dyn Consumer<V>, msg: &Message<V>) -> anyhow::Result<()> {
+fn dispatch<V: Vector>(consumer: &mut dyn Consumer<V>, msg: &Message<V>) -> anyhow::Result<()> {
     match msg {
         Message::Start(h) => consumer.on_start(h),
         Message::Step(s) => consumer.on_step(s),

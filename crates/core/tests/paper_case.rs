@@ -84,10 +84,10 @@ fn track(frames: &[std::sync::Arc<Frame>]) -> EddyTracker {
     tracker
 }
 
-/// The issue: by t = 0.6–0.8 s a second pair B/B′ lies nearer the centre than A/A′
+/// The target: by t = 0.6–0.8 s a second pair B/B′ lies nearer the centre than A/A′
 /// (A < B < hopper axis < B′ < A′), B and B′ turning opposite ways as a pair does. The
 /// paper (SPEC.md §6) says B/B′ form inside A/A′ at 0.6 s with an upflow at their
-/// boundary; it gives no sense of rotation relative to A/A′, and none is asked here.
+/// boundary; it gives no sense of rotation relative to A/A′, and none is required here.
 /// The scenario's own dump (seed 2000) has the pair from 0.6 s, B turning as A does.
 /// Not a robust result of the model: over seeds 1–8 and 2000 (`figures --seed N`) the
 /// pair is there in 4 of 9 dumps, co-rotating with A/A′ in two (2000, 1) and
@@ -105,7 +105,7 @@ fn a_second_pair_b_forms_inside_a_by_0_8_s() {
     assert!(found, "no B/B′ pair inside A/A′ between 0.6 and 0.8 s");
 }
 
-/// The issue asks that the sediment reach A (under the hopper) first, then B, then C.
+/// The target: the sediment reaches A (under the hopper) first, then B, then C.
 /// NOT MET with the documented probe positions: B, under the hopper's edge, is reached
 /// first (measured B 0.34 s, A 0.37 s, C 0.38 s, c ≥ 0.05). Not a matter of the seed: over
 /// seeds 1–8 and 2000 (`run --seed N`) the order A, B, C comes in none of 9 dumps, A is

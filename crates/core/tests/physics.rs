@@ -49,11 +49,11 @@ fn assert_still_column(r: &common::Run, from: f64) {
 /// steps (1968 → 1164 Pa) and recovers; with `"hydrostatic"` it moves at 0.03–0.13 m/s and
 /// the bed pressure swings 660–4360 Pa from step to step: the surface value itself stirs
 /// the column (suspect: its normal from the number density's gradient, which the
-/// disorder turns from step to step). Sixth sitting: the growth is exponential from the
-/// start (1e-4 m/s at 0.05 s, e-folding about 0.3 s) with either surface value, without
-/// shifting or collisions, with g/4 and with 10 ν, and per step rather than per second
-/// (Δt ≤ 0.5, 1, 2 ms: about the same rms at the same step count); a closed box at rest
-/// grows too (docs/density-driven-flow.md, "Walls thick enough for the radii"). Seventh sitting: the step
+/// disorder turns from step to step). The growth is exponential from the start (1e-4 m/s
+/// at 0.05 s, e-folding about 0.3 s) with either surface value, without shifting or
+/// collisions, with g/4 and with 10 ν, and per step rather than per second (Δt ≤ 0.5, 1,
+/// 2 ms: about the same rms at the same step count); a closed box at rest grows too
+/// (docs/density-driven-flow.md, "Walls thick enough for the radii"). The step
 /// linearised (`examples/step_map_spectrum.rs`) has hundreds of displacement modes with
 /// |μ| > 1 (this scheme: 1.0076 per step, e-folding 132 steps; the defaults: 1.0268), fed
 /// by the number-density source (about 0.1–0.2 γ per step) and, at the free surface, by

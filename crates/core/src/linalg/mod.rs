@@ -47,7 +47,7 @@ pub enum Preconditioner {
 /// `auto`'s crossover: the envelope Cholesky factor costs about Σ_i b_i² (b_i: how far
 /// left of the diagonal row i's first entry lies), multigrid about a fixed multiple of
 /// the matrix's entries, so their ratio decides. Measured (docs/pressure-solve.md; each PPE
-/// from zero, one sitting), envelope / multigrid time against Σ b_i² / nnz: 0.33–0.61 at
+/// from zero, back to back), envelope / multigrid time against Σ b_i² / nnz: 0.33–0.61 at
 /// 123–191 (barge, hydrostatic column, the paper's case at 1 cm later in the run), 0.94
 /// at 351 (the paper's case at 1 cm, t = 0), 1.07 at 508 (Martin & Moyce's column at 1/20
 /// of its width), 1.9–2.0 at 1166–1346 (Lobovský's tank; the paper's case at 5 mm),

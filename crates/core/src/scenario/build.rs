@@ -38,7 +38,7 @@ impl Scenario {
         // top (v²/2g), so that a splash is lost only by breaking `limits.max_speed`, never
         // by flying high.
         let [lo, mut hi] = self.body_domain_in::<V>();
-        let gravity = V::from_axes(|k| if k < 2 { ph.gravity[k] } else { 0.0 });
+        let gravity = V::from_axes(|k| ph.gravity.get(k).copied().unwrap_or(0.0));
         let g = gravity.length();
         if g > 0.0 {
             let top = hi
@@ -116,7 +116,7 @@ impl Scenario {
     }
 
     /// The middle of a body's blocks' z ranges (3-D).
-    fn body_mid_z(&self, b: &BodyBlock) -> f64 {
+    pub(super) fn body_mid_z(&self, b: &BodyBlock) -> f64 {
         let (lo, hi) = b
             .blocks
             .iter()
@@ -212,6 +212,7 @@ impl Scenario {
             motion: BodyMotion::Prescribed {
                 table: vec![[gb.open_at, 0.0, 0.0]],
                 rotation: Vec::new(),
+                axis: [0.0, 0.0, 1.0],
             },
             leave_at: Some(gb.open_at),
         });
@@ -220,13 +221,13 @@ impl Scenario {
             .map(|b| BodySpec {
                 name: b.name.clone(),
                 centre: {
-                    let c = b
-                        .pivot
-                        .or(b.centre_of_mass)
-                        .map_or_else(|| b.centroid(), DVec2::from);
-                    // In 3-D a body moves in x and y and turns about z: its reference
-                    // point's z is the middle of its blocks' z ranges, for the record.
-                    let z = self.body_mid_z(b);
+                    // The pivot or the centre of mass as given; where it has no z (or
+                    // is not given), the middle of the blocks' z ranges.
+                    let given = b.pivot.as_ref().or(b.centre_of_mass.as_ref());
+                    let c = given.map_or_else(|| b.centroid(), |p| DVec2::new(p[0], p[1]));
+                    let z = given
+                        .and_then(|p| p.get(2).copied())
+                        .unwrap_or_else(|| self.body_mid_z(b));
                     V::from_axes(|k| if k < 2 { c[k] } else { z })
                 },
                 motion: match (&b.motion, &b.rotation, b.free) {
@@ -241,11 +242,13 @@ impl Scenario {
                             .flatten()
                             .map(|r| [r[0], r[1].to_radians()])
                             .collect(),
+                        axis: b.unit_axis(),
                     },
                     (None, None, dof) => BodyMotion::Free {
                         dof: dof.unwrap_or(FreeMotion::Heave),
                         mass: b.mass.unwrap_or(0.0),
                         moment_of_inertia: b.moment_of_inertia.unwrap_or(0.0),
+                        principal_moments: b.principal_moments.unwrap_or_default(),
                         release_at: b.release_at,
                         fictitious_mass: b.fictitious_mass.unwrap_or(0.0),
                     },

@@ -174,8 +174,9 @@ pub struct Scenario {
 pub struct Physics {
     /// Particle size d0 (m), both phases.
     pub d0: f64,
+    /// Gravity (m/s²): [gx, gy], or [gx, gy, gz] in 3-D (gz 0 where not given).
     #[serde(default = "default_gravity")]
-    pub gravity: [f64; 2],
+    pub gravity: Vec<f64>,
     /// Kinematic viscosity ν of the liquid (m²/s).
     #[serde(default = "default_viscosity")]
     pub viscosity: f64,
@@ -219,7 +220,7 @@ impl Sediment {
     /// The grains as the solver uses them, in a liquid of `physics`.
     pub fn grains(&self, physics: &Physics) -> crate::grains::Grains {
         let r = physics.density_solid / physics.density_liquid - 1.0;
-        let g = physics.gravity[0].hypot(physics.gravity[1]);
+        let g = physics.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
         let d = self.grain_diameter;
         let w = self
             .settling_velocity
@@ -252,8 +253,8 @@ fn is_two(d: &u32) -> bool {
     *d == 2
 }
 
-fn default_gravity() -> [f64; 2] {
-    [0.0, -9.81]
+fn default_gravity() -> Vec<f64> {
+    vec![0.0, -9.81]
 }
 fn default_viscosity() -> f64 {
     1.0e-6
@@ -519,16 +520,21 @@ pub struct BodyBlock {
     /// t (s), linear between rows, held outside them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motion: Option<Vec<[f64; 3]>>,
-    /// Prescribed: rows [t, angle] of the body's rotation (degrees, anticlockwise) about
-    /// its `pivot` at time t (s), linear between rows, held outside them (a door that
-    /// swings open about its hinge).
+    /// Prescribed: rows [t, angle] of the body's rotation (degrees, right-handed about
+    /// `axis`: anticlockwise in 2-D) about its `pivot` at time t (s), linear between rows,
+    /// held outside them (a door that swings open about its hinge).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation: Option<Vec<[f64; 2]>>,
-    /// The point (m) a `rotation` turns the body about, where it starts; it moves with
-    /// the `motion` table.
+    /// The point (m) a `rotation` turns the body about, where it starts: [x, y], or
+    /// [x, y, z] in 3-D (z: the middle of the blocks' z ranges where not given); it moves
+    /// with the `motion` table.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pivot: Option<[f64; 2]>,
-    /// Free: `"heave"` or `"planar"`.
+    pub pivot: Option<Vec<f64>>,
+    /// 3-D: the axis a `rotation` turns the body about, [ax, ay, az] (any length but
+    /// zero); z where not given, the only axis in 2-D.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// Free: `"heave"`, `"planar"` or, in 3-D, `"rigid"` (every translation and rotation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub free: Option<FreeMotion>,
     /// A free body's mass per metre of depth (kg/m); in 3-D its mass (kg).
@@ -538,9 +544,14 @@ pub struct BodyBlock {
     /// in 3-D about the z axis through it (kg m²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moment_of_inertia: Option<f64>,
-    /// A free body's centre of mass (m); the blocks' centroid by default.
+    /// A rigid body's (3-D) principal moments of inertia (kg m²) about axes through its
+    /// centre of mass along x, y and z as it stands in the scenario.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub centre_of_mass: Option<[f64; 2]>,
+    pub principal_moments: Option<[f64; 3]>,
+    /// A free body's centre of mass (m): [x, y], or [x, y, z] in 3-D; the blocks' centroid
+    /// by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_of_mass: Option<Vec<f64>>,
     /// A free body is held at rest before this time (s), while the water settles.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub release_at: Option<f64>,
@@ -554,6 +565,13 @@ pub struct BodyBlock {
 }
 
 impl BodyBlock {
+    /// The unit axis of its `rotation`: `axis` normalised, z where not given.
+    pub fn unit_axis(&self) -> [f64; 3] {
+        self.axis
+            .map_or(glam::DVec3::Z, |a| glam::DVec3::from(a).normalize())
+            .to_array()
+    }
+
     /// The blocks' centroid (area-weighted).
     pub fn centroid(&self) -> DVec2 {
         let (mut sum, mut area) = (DVec2::ZERO, 0.0);

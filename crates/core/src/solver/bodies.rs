@@ -1,8 +1,11 @@
 //! Rigid bodies of wall particles: blocks of wall particles that move as one
 //! body, either with a prescribed motion (a table of time → displacement, such as a gate
 //! lifted at its measured speed, and of time → angle about a pivot, such as a hopper's
-//! door that swings open) or free (heave only, or planar: heave, sway and roll),
-//! driven by gravity and the fluid's pressure and viscous forces on the body's surface.
+//! door that swings open) or free (heave only; planar: heave, sway and roll; in 3-D also
+//! rigid: every translation and rotation), driven by gravity and the fluid's pressure and
+//! viscous forces on the body's surface. Angles, angular velocities and torques are the
+//! space's own ([`Vector::Orientation`], [`Vector::Angular`]): about z in 2-D, about any
+//! axis in 3-D.
 //!
 //! The fluid sees a body's particles as walls: they count in the number density, those
 //! touching fluid are pressure walls solved with it, and they have the body's velocity,
@@ -18,7 +21,7 @@
 
 use super::{Kind, Particles};
 use crate::space::{Periodicity, Vector};
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// Index of a particle's body in [`Particles::body`] for particles of no body.
@@ -47,12 +50,15 @@ pub struct BodySpec<V = DVec2> {
 pub enum BodyMotion {
     /// Rows (t, dx, dy): the displacement from the scenario's place at time t, linear
     /// between rows; before the first row the first displacement, after the last the last.
-    /// `rotation`: rows (t, angle in rad, anticlockwise) about the reference point, the
-    /// same way (empty: the body does not turn).
+    /// `rotation`: rows (t, angle in rad, right-handed about `axis`: anticlockwise in
+    /// 2-D) about the reference point, the same way (empty: the body does not turn).
     Prescribed {
         table: Vec<[f64; 3]>,
         #[serde(default, skip_serializing_if = "Vec::is_empty")]
         rotation: Vec<[f64; 2]>,
+        /// The unit axis the rotation turns about: z in 2-D, any in 3-D.
+        #[serde(default = "z_axis", skip_serializing_if = "is_z_axis")]
+        axis: [f64; 3],
     },
     /// Moved by gravity and the fluid's pressure force (and torque, for planar motion).
     Free {
@@ -61,6 +67,10 @@ pub enum BodyMotion {
         mass: f64,
         /// Moment of inertia about the centre of mass per metre of depth (kg m); planar only.
         moment_of_inertia: f64,
+        /// The principal moments of inertia (kg m²) about axes through the centre of mass
+        /// along x, y and z as the body stands in the scenario; rigid (3-D) only.
+        #[serde(default, skip_serializing_if = "is_zero3")]
+        principal_moments: [f64; 3],
         /// Held at rest before this time (s), so that the water around it can settle
         /// first; `None`: free from the start.
         #[serde(default)]
@@ -78,37 +88,53 @@ pub enum BodyMotion {
     },
 }
 
+fn z_axis() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+fn is_z_axis(a: &[f64; 3]) -> bool {
+    *a == z_axis()
+}
+
+fn is_zero3(a: &[f64; 3]) -> bool {
+    *a == [0.0; 3]
+}
+
 /// The degrees of freedom of a free body.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FreeMotion {
     /// Vertical translation only.
     Heave,
-    /// Translation in x and y and rotation about the centre of mass.
+    /// Translation in x and y and rotation about the centre of mass, about z.
     Planar,
+    /// 3-D only: translation in x, y and z and rotation about any axis through the centre
+    /// of mass (Euler's equations with the principal moments of inertia).
+    Rigid,
 }
 
 /// What evolves of one body; part of the [`super::State`], so checkpoints keep it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(bound(deserialize = "V: Vector"))]
-pub struct BodyState<V = DVec2> {
+#[serde(bound(deserialize = "V: Vector", serialize = "V: Vector"))]
+pub struct BodyState<V: Vector = DVec2> {
     /// Displacement of the reference point from its place in the scenario (m).
     pub displacement: V,
     /// Velocity of the reference point (m/s): for a prescribed body the mean over the last step.
     pub velocity: V,
-    /// Rotation from the scenario's orientation (rad, anticlockwise).
-    pub angle: f64,
-    pub angular_velocity: f64,
+    /// Rotation from the scenario's orientation: an angle (rad, anticlockwise) in 2-D, a
+    /// unit quaternion in 3-D.
+    pub angle: V::Orientation,
+    pub angular_velocity: V::Angular,
     /// The fluid's pressure force on the body (N/m) and its torque about the reference
     /// point (N m/m) in the last step, at the predicted positions r*.
     pub force: V,
-    pub torque: f64,
+    pub torque: V::Angular,
     /// The fluid's viscous force on the body (N/m) and its torque about the reference
     /// point (N m/m) in the last step ([`viscous_forces`]); a free body moves under both.
     #[serde(default)]
     pub viscous_force: V,
     #[serde(default)]
-    pub viscous_torque: f64,
+    pub viscous_torque: V::Angular,
     /// The body has left ([`BodySpec::leave_at`]): it has no particles any more.
     #[serde(default)]
     pub left: bool,
@@ -119,7 +145,7 @@ pub struct BodyState<V = DVec2> {
     pub acceleration: V,
     /// The angular acceleration in the last step (rad/s²).
     #[serde(default)]
-    pub angular_acceleration: f64,
+    pub angular_acceleration: V::Angular,
 }
 
 impl<V: Vector> BodySpec<V> {
@@ -139,10 +165,11 @@ impl<V: Vector> BodySpec<V> {
         }
     }
 
-    /// Whether the body turns: free in the plane, or a rotation table whose angle changes.
+    /// Whether the body turns: free in the plane or rigid, or a rotation table whose angle
+    /// changes.
     pub fn turns(&self) -> bool {
         match &self.motion {
-            BodyMotion::Free { dof, .. } => *dof == FreeMotion::Planar,
+            BodyMotion::Free { dof, .. } => *dof != FreeMotion::Heave,
             BodyMotion::Prescribed { rotation, .. } => {
                 rotation.iter().any(|r| r[1] != rotation[0][1])
             }
@@ -212,37 +239,37 @@ where
     row(a) + (row(b) - row(a)) * s
 }
 
-/// Where a body particle with rest place `rest` is for displacement `d` and angle `angle`
-/// of a body with reference point `centre`. Exactly `rest + d` at angle zero.
+/// Where a body particle with rest place `rest` is for displacement `d` and orientation
+/// `angle` of a body with reference point `centre`. Exactly `rest + d` unturned.
 #[inline]
-pub fn place<V: Vector>(rest: V, centre: V, d: V, angle: f64) -> V {
-    if angle == 0.0 {
+pub fn place<V: Vector>(rest: V, centre: V, d: V, angle: V::Orientation) -> V {
+    if angle == V::Orientation::default() {
         rest + d
     } else {
-        centre + d + (rest - centre).rotated_about_z(angle)
+        centre + d + (rest - centre).rotated(angle)
     }
 }
 
 /// The velocity of a body point at `x` for a body moving with `v` and `omega` about `c`.
 #[inline]
-fn point_velocity<V: Vector>(x: V, c: V, v: V, omega: f64) -> V {
-    v + (x - c).z_cross(omega)
+fn point_velocity<V: Vector>(x: V, c: V, v: V, omega: V::Angular) -> V {
+    v + (x - c).spun(omega)
 }
 
 /// One step's predicted motion of each body: where it is at t + Δt as far as the PPE is
 /// concerned, and the velocity its particles have during the step.
 #[derive(Clone, Debug, Default)]
-pub(super) struct Predicted<V> {
+pub(super) struct Predicted<V: Vector> {
     pub displacement: Vec<V>,
-    pub angle: Vec<f64>,
+    pub angle: Vec<V::Orientation>,
     pub velocity: Vec<V>,
-    pub angular_velocity: Vec<f64>,
+    pub angular_velocity: Vec<V::Angular>,
     /// The change of the body's velocity into this step over Δt: the acceleration the
     /// fluid beside it must take in the step ([`wall_accelerations`]). A prescribed body's
     /// (v_step − v_last)/Δt; a free body's velocity for the step is v_last + Δt_last a_last,
     /// so its a_last; zero while held.
     pub acceleration: Vec<V>,
-    pub angular_acceleration: Vec<f64>,
+    pub angular_acceleration: Vec<V::Angular>,
 }
 
 /// At the start of a step from `time` of length `dt`: each body's velocity for the step and
@@ -258,16 +285,21 @@ pub(super) fn start_step<V: Vector>(
     let mut pr = Predicted::default();
     for (spec, st) in specs.iter().zip(bodies) {
         match &spec.motion {
-            BodyMotion::Prescribed { table, rotation } => {
+            BodyMotion::Prescribed {
+                table,
+                rotation,
+                axis,
+            } => {
                 let (d0, d1): (V, V) = (interpolate(table, time), interpolate(table, time + dt));
                 let (a0, a1) = (
                     interpolate_angle(rotation, time),
                     interpolate_angle(rotation, time + dt),
                 );
-                let (v, omega) = ((d1 - d0) / dt, (a1 - a0) / dt);
+                let axis = DVec3::from(*axis);
+                let (v, omega) = ((d1 - d0) / dt, V::rate_about(axis, (a1 - a0) / dt));
                 pr.displacement.push(d1);
                 pr.velocity.push(v);
-                pr.angle.push(a1);
+                pr.angle.push(V::about(axis, a1));
                 pr.angular_velocity.push(omega);
                 pr.acceleration.push((v - st.velocity) / dt);
                 pr.angular_acceleration
@@ -277,14 +309,14 @@ pub(super) fn start_step<V: Vector>(
                 pr.displacement.push(st.displacement);
                 pr.velocity.push(V::ZERO);
                 pr.angle.push(st.angle);
-                pr.angular_velocity.push(0.0);
+                pr.angular_velocity.push(V::Angular::default());
                 pr.acceleration.push(V::ZERO);
-                pr.angular_acceleration.push(0.0);
+                pr.angular_acceleration.push(V::Angular::default());
             }
             BodyMotion::Free { .. } => {
                 pr.displacement.push(st.displacement + st.velocity * dt);
                 pr.velocity.push(st.velocity);
-                pr.angle.push(st.angle + dt * st.angular_velocity);
+                pr.angle.push(V::turned(st.angle, st.angular_velocity, dt));
                 pr.angular_velocity.push(st.angular_velocity);
                 pr.acceleration.push(st.acceleration);
                 pr.angular_acceleration.push(st.angular_acceleration);
@@ -343,8 +375,12 @@ pub(super) fn wall_accelerations<V: Vector>(
             }
             let b = b as usize;
             let r = pos_star[i] - (specs[b].centre + pr.displacement[b]);
-            let omega = pr.angular_velocity[b];
-            pr.acceleration[b] + r.z_cross(pr.angular_acceleration[b]) - r * (omega * omega)
+            V::point_acceleration(
+                pr.acceleration[b],
+                r,
+                pr.angular_velocity[b],
+                pr.angular_acceleration[b],
+            )
         })
         .collect()
 }
@@ -383,10 +419,10 @@ pub(super) fn pressure_forces<V: Vector>(
     pos_star: &[V],
     d0: f64,
     faces: FacePressure<V>,
-) -> Vec<(V, f64)> {
+) -> Vec<(V, V::Angular)> {
     // A face's size: d0 per metre of depth in 2-D, d0² in 3-D.
     let area = if V::DIM == 3 { d0 * d0 } else { d0 };
-    let mut out = vec![(V::ZERO, 0.0); specs.len()];
+    let mut out = vec![(V::ZERO, V::Angular::default()); specs.len()];
     for (i, &x) in pos_star.iter().enumerate() {
         let b = parts.body[i];
         if b == NO_BODY || parts.face[i] == V::ZERO {
@@ -394,7 +430,7 @@ pub(super) fn pressure_forces<V: Vector>(
         }
         let b = b as usize;
         let angle = pr.angle[b];
-        let n = parts.face[i].rotated_about_z(angle);
+        let n = parts.face[i].rotated(angle);
         let mut f = n * (-parts.pressure[i] * area);
         if faces.extrapolated.binary_search(&i).is_ok() {
             // Each exposed face on its own: the lattice's faces are along the axes.
@@ -404,14 +440,14 @@ pub(super) fn pressure_forces<V: Vector>(
             for k in 0..V::DIM {
                 let e = V::from_axes(|m| if m == k { local.axis(k) } else { 0.0 });
                 if e != V::ZERO {
-                    let e = e.normalize().rotated_about_z(angle);
+                    let e = e.normalize().rotated(angle);
                     f -= e * (gradient.dot(e) * 0.5 * d0 * area);
                 }
             }
         }
         let c = specs[b].centre + pr.displacement[b];
         out[b].0 += f;
-        out[b].1 += (x - c).torque_z(f);
+        out[b].1 += (x - c).moment(f);
     }
     out
 }
@@ -431,7 +467,7 @@ pub(super) fn viscous_forces<V: Vector>(
     p: &super::Params<V>,
     k: &crate::kernel::LatticeConstants,
     n_fluid: usize,
-) -> Vec<(V, f64)> {
+) -> Vec<(V, V::Angular)> {
     use rayon::prelude::*;
     let ratio = p.density_solid / p.density_liquid;
     let per = p.periodicity();
@@ -450,7 +486,7 @@ pub(super) fn viscous_forces<V: Vector>(
     // One pass over the fluid for every body: each fluid particle's reaction on each body
     // it touches, (body, force, torque), in the order of its neighbours' bodies' first
     // appearance. Most particles touch none, so nothing is allocated for them.
-    let per_particle: Vec<Vec<(u32, V, f64)>> = (0..n_fluid)
+    let per_particle: Vec<Vec<(u32, V, V::Angular)>> = (0..n_fluid)
         .into_par_iter()
         .map(|i| {
             let touches = nb.of(i).iter().any(|&j| parts.body[j as usize] != NO_BODY);
@@ -461,7 +497,7 @@ pub(super) fn viscous_forces<V: Vector>(
             let rho = p.density(parts.kind[i]);
             let nu = crate::mixture::mixture_viscosity(p.viscosity, ratio, parts.concentration[i]);
             let m_nu = rho * cell * nu * scale;
-            let mut out: Vec<(u32, V, f64)> = Vec::new();
+            let mut out: Vec<(u32, V, V::Angular)> = Vec::new();
             for &j in nb.of(i) {
                 let j = j as usize;
                 let b = parts.body[j];
@@ -470,7 +506,7 @@ pub(super) fn viscous_forces<V: Vector>(
                 }
                 let w = crate::kernel::weight(per.delta(parts.pos[j], pi).length(), k.re);
                 let on_body = (parts.vel[j] - ui) * (-m_nu * w);
-                let t = (parts.pos[j] - centres[b as usize]).torque_z(on_body);
+                let t = (parts.pos[j] - centres[b as usize]).moment(on_body);
                 match out.iter_mut().find(|e| e.0 == b) {
                     Some(e) => {
                         e.1 += on_body;
@@ -483,7 +519,7 @@ pub(super) fn viscous_forces<V: Vector>(
         })
         .collect();
     // Each body's sum in particle order, whatever the thread count.
-    let mut totals = vec![(V::ZERO, 0.0); specs.len()];
+    let mut totals = vec![(V::ZERO, V::Angular::default()); specs.len()];
     for (b, f, t) in per_particle.into_iter().flatten() {
         totals[b as usize].0 += f;
         totals[b as usize].1 += t;
@@ -499,8 +535,8 @@ pub(super) fn finish_step<V: Vector>(
     specs: &[BodySpec<V>],
     bodies: &mut [BodyState<V>],
     pr: &Predicted<V>,
-    forces: &[(V, f64)],
-    viscous: &[(V, f64)],
+    forces: &[(V, V::Angular)],
+    viscous: &[(V, V::Angular)],
     parts: &mut Particles<V>,
     gravity: V,
     time: f64,
@@ -531,6 +567,7 @@ pub(super) fn finish_step<V: Vector>(
                 dof,
                 mass,
                 moment_of_inertia,
+                principal_moments,
                 fictitious_mass,
                 ..
             } => {
@@ -540,7 +577,7 @@ pub(super) fn finish_step<V: Vector>(
                     (gravity * *mass + force + st.acceleration * *fictitious_mass)
                         / (*mass + *fictitious_mass)
                 };
-                let (mut omega, mut alpha) = (st.angular_velocity, 0.0);
+                let (mut omega, mut alpha) = (st.angular_velocity, V::Angular::default());
                 match dof {
                     FreeMotion::Heave => {
                         // Vertical only: every horizontal component held.
@@ -549,8 +586,17 @@ pub(super) fn finish_step<V: Vector>(
                         }
                     }
                     FreeMotion::Planar => {
-                        omega += dt * torque / *moment_of_inertia;
+                        // In the plane: the translation in z (3-D) held, the turn about z.
+                        if V::DIM == 3 {
+                            a.set_axis(2, 0.0);
+                        }
+                        let torque = V::about_z(torque);
+                        omega += torque * dt / *moment_of_inertia;
                         alpha = torque / *moment_of_inertia;
+                    }
+                    FreeMotion::Rigid => {
+                        alpha = V::rigid_acceleration(st.angle, omega, torque, *principal_moments);
+                        omega += alpha * dt;
                     }
                 }
                 let v = st.velocity + a * dt;
@@ -559,7 +605,7 @@ pub(super) fn finish_step<V: Vector>(
                 st.velocity = v;
                 st.angular_velocity = omega;
                 st.displacement += v * dt;
-                st.angle += dt * omega;
+                st.angle = V::turned(st.angle, omega, dt);
             }
         }
     }
@@ -628,5 +674,105 @@ pub fn exposed_faces<V: Vector>(parts: &mut Particles<V>, d0: f64, per: Periodic
             }
         }
         parts.face[i] = n;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DQuat;
+
+    fn rigid(principal: [f64; 3]) -> BodySpec<DVec3> {
+        BodySpec {
+            name: "box".into(),
+            centre: DVec3::ZERO,
+            motion: BodyMotion::Free {
+                dof: FreeMotion::Rigid,
+                mass: 1.0,
+                moment_of_inertia: 0.0,
+                principal_moments: principal,
+                release_at: None,
+                fictitious_mass: 0.0,
+            },
+            leave_at: None,
+        }
+    }
+
+    /// Steps of a free rigid body under `torque` from `omega`, without gravity.
+    fn spin(
+        spec: &BodySpec<DVec3>,
+        omega: DVec3,
+        torque: DVec3,
+        dt: f64,
+        steps: usize,
+    ) -> BodyState<DVec3> {
+        let specs = std::slice::from_ref(spec);
+        let mut bodies = vec![BodyState::<DVec3> {
+            angular_velocity: omega,
+            ..Default::default()
+        }];
+        let mut parts = Particles::<DVec3>::default();
+        for k in 0..steps {
+            let pr = start_step(specs, &bodies, &mut parts, k as f64 * dt, dt);
+            let forces = [(DVec3::ZERO, torque)];
+            let viscous = [(DVec3::ZERO, DVec3::ZERO)];
+            finish_step(
+                specs,
+                &mut bodies,
+                &pr,
+                &forces,
+                &viscous,
+                &mut parts,
+                DVec3::ZERO,
+                k as f64 * dt,
+                dt,
+            );
+        }
+        bodies[0]
+    }
+
+    /// A torque about a principal axis turns the body at τ/I about it: after n steps of
+    /// Δt, ω = n Δt τ/I (semi-implicit Euler: exact for a constant α), the angle
+    /// Σ_k k Δt² τ/I. Rounding only: 1e-12.
+    #[test]
+    fn a_torque_about_a_principal_axis_turns_the_body_at_torque_over_inertia() {
+        let spec = rigid([1.0, 2.0, 3.0]);
+        let (dt, n) = (1e-3, 100);
+        let b = spin(&spec, DVec3::ZERO, DVec3::Y * 4.0, dt, n);
+        let alpha = 4.0 / 2.0;
+        assert!((b.angular_velocity - DVec3::Y * (alpha * n as f64 * dt)).length() < 1e-12);
+        let angle: f64 = (1..=n).map(|k| k as f64 * dt * dt * alpha).sum();
+        assert!(
+            (b.angle.to_scaled_axis() - DVec3::Y * angle).length() < 1e-12,
+            "{}",
+            b.angle
+        );
+        assert!((b.angular_acceleration - DVec3::Y * alpha).length() < 1e-12);
+    }
+
+    /// Torque-free, an asymmetric body spinning mostly about its axis of largest moment
+    /// keeps its angular momentum L = R I_b Rᵀ ω (Euler's equations conserve it exactly;
+    /// the step's first-order integration drifts by O(Δt) relative over the run: 1 % over
+    /// 2 s at Δt = 1 ms and |ω| ≈ 2 rad/s), and its kinetic energy to the same order, while
+    /// ω itself wobbles about the body's axis.
+    #[test]
+    fn torque_free_spin_keeps_its_angular_momentum() {
+        let principal = [1.0, 2.0, 3.0];
+        let spec = rigid(principal);
+        let omega0 = DVec3::new(0.2, 0.1, 2.0);
+        let momentum = |b: &BodyState<DVec3>| {
+            let r = glam::DMat3::from_quat(b.angle);
+            r * glam::DMat3::from_diagonal(DVec3::from(principal))
+                * r.transpose()
+                * b.angular_velocity
+        };
+        let l0 = DVec3::from(principal) * omega0;
+        let b = spin(&spec, omega0, DVec3::ZERO, 1e-3, 2000);
+        let l = momentum(&b);
+        assert!((l - l0).length() < 0.01 * l0.length(), "L {l} against {l0}");
+        let energy = |l: DVec3, w: DVec3| 0.5 * l.dot(w);
+        let (e0, e) = (energy(l0, omega0), energy(l, b.angular_velocity));
+        assert!((e - e0).abs() < 0.01 * e0, "energy {e} against {e0}");
+        assert_ne!(b.angle, DQuat::IDENTITY);
     }
 }

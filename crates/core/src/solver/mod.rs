@@ -212,8 +212,8 @@ impl<V: Vector> Particles<V> {
 
 /// Everything that evolves.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(bound(deserialize = "V: Vector"))]
-pub struct State<V = DVec2> {
+#[serde(bound(deserialize = "V: Vector", serialize = "V: Vector"))]
+pub struct State<V: Vector = DVec2> {
     pub time: f64,
     pub step: u64,
     pub particles: Particles<V>,

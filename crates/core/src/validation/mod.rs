@@ -4,7 +4,7 @@
 //! from); `sediment-mps validate` and the tests both run the cases through [`run_case`], so
 //! a tolerance has one definition.
 //!
-//! A case has a full version (the benchmark as its target or the literature asks it) and a
+//! A case has a full version (the benchmark as its target or the literature states it) and a
 //! quick one (coarser or shorter, minutes for all cases on two cores) whose criteria are
 //! stated separately in the same place, each with its reason.
 
@@ -21,7 +21,7 @@ use std::time::Instant;
 pub enum Mode {
     /// Coarse or short versions: the regression bounds the tests run.
     Quick,
-    /// The benchmarks as asked.
+    /// The benchmarks as specified.
     Full,
 }
 

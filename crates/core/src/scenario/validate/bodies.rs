@@ -2,9 +2,34 @@
 
 use crate::scenario::*;
 use crate::solver::FreeMotion;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 impl Scenario {
+    /// A point of a body (`pivot`, `centre_of_mass`): [x, y], or [x, y, z] in 3-D, finite.
+    pub(super) fn check_point(
+        &self,
+        file: &str,
+        field: &str,
+        p: &[f64],
+    ) -> Result<(), ScenarioError> {
+        let fits = p.len() == 2 || (p.len() == 3 && self.dimensions == 3);
+        if !fits {
+            return Err(Self::invalid(
+                file,
+                field,
+                if self.dimensions == 3 {
+                    format!("must be [x, y] or [x, y, z] (m), got {} numbers", p.len())
+                } else {
+                    format!("must be [x, y] (m), got {} numbers", p.len())
+                },
+            ));
+        }
+        if !p.iter().all(|v| v.is_finite()) {
+            return Err(Self::invalid(file, field, "must be finite".into()));
+        }
+        Ok(())
+    }
+
     /// A table of rows [t, …] (a body's `motion` or `rotation`): non-empty, finite, times
     /// increasing; `columns` names the rows' form for the message.
     pub(super) fn check_time_rows<const N: usize>(
@@ -59,7 +84,22 @@ impl Scenario {
     ) -> Result<(), ScenarioError> {
         let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
         let field = format!("bodies[{i}]");
-        let (rotation, pivot) = match (&body.rotation, body.pivot) {
+        if let Some(a) = body.axis {
+            let v = DVec3::from(a);
+            let problem = if body.rotation.is_none() {
+                Some("is the axis a `rotation` table turns the body about; give the table too")
+            } else if !(v.is_finite() && v.length() > 0.0) {
+                Some("must be a finite direction [ax, ay, az], not zero")
+            } else if self.dimensions == 2 && v.truncate() != DVec2::ZERO {
+                Some("a 2-D body turns about z only: remove it, or give [0, 0, 1]")
+            } else {
+                None
+            };
+            if let Some(p) = problem {
+                return Err(bad(&format!("{field}.axis"), p.into()));
+            }
+        }
+        let (rotation, pivot) = match (&body.rotation, &body.pivot) {
             (None, None) => return Ok(()),
             (None, Some(_)) => {
                 return Err(bad(
@@ -74,12 +114,17 @@ impl Scenario {
                     "a `rotation` turns the body about its pivot: give pivot = [x, y] (m)".into(),
                 ));
             }
-            (Some(r), Some(p)) => (r, DVec2::from(p)),
+            (Some(r), Some(p)) => {
+                self.check_point(file, &format!("{field}.pivot"), p)?;
+                (r, p.clone())
+            }
         };
         let f = format!("{field}.rotation");
-        if !pivot.is_finite() {
-            return Err(bad(&format!("{field}.pivot"), "must be finite".into()));
-        }
+        let spec_centre =
+            |z: f64| DVec3::new(pivot[0], pivot[1], pivot.get(2).copied().unwrap_or(z));
+        let axis = DVec3::from(body.unit_axis());
+        let pivot_z = spec_centre(self.body_mid_z(body));
+        let pivot = pivot_z.truncate();
         Self::check_time_rows(file, &f, rotation, "[t, angle in degrees]")?;
         let radians: Vec<[f64; 2]> = rotation.iter().map(|r| [r[0], r[1].to_radians()]).collect();
         let angle_at = |t: f64| crate::solver::bodies::interpolate_angle(&radians, t);
@@ -113,16 +158,54 @@ impl Scenario {
             samples.extend((0..16).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 16.0));
         }
         samples.extend(times.last());
+        // A 3-D turn about an axis other than z moves the blocks in z too: their corners'
+        // z stay inside the breadth (or its period).
+        let z_bounds = self.body_domain_in::<DVec3>().map(|c| c.z);
+        let turns_out_of_plane = self.dimensions == 3 && axis.truncate() != DVec2::ZERO;
         for t in samples {
-            let (d, a) = (crate::solver::bodies::interpolate(&motion, t), angle_at(t));
+            let (d, a): (DVec2, f64) =
+                (crate::solver::bodies::interpolate(&motion, t), angle_at(t));
             for (k, b) in body.blocks.iter().enumerate() {
-                for corner in [
+                let z = self.z_range(b.z);
+                for (c, corner) in [
                     [b.x[0], b.y[0]],
                     [b.x[1], b.y[0]],
                     [b.x[0], b.y[1]],
                     [b.x[1], b.y[1]],
-                ] {
-                    let x = crate::solver::bodies::place(DVec2::from(corner), pivot, d, a);
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    let x = if turns_out_of_plane {
+                        // Both ends of the block's z range, the one kept the farther out.
+                        let ends = z.map(|z| {
+                            let rest = DVec3::new(corner[0], corner[1], z);
+                            let turn = <DVec3 as crate::space::Vector>::about(axis, a);
+                            crate::solver::bodies::place(rest, pivot_z, d.extend(0.0), turn)
+                        });
+                        for end in ends {
+                            if end.z < z_bounds[0] - tol || end.z > z_bounds[1] + tol {
+                                return Err(bad(
+                                    &f,
+                                    format!(
+                                        "at t = {t:.4} s (angle {:.1} degrees) blocks[{k}]'s corner {c} goes to z = {:.4} m, outside the breadth bodies must stay in (z {:.4} to {:.4} m)",
+                                        a.to_degrees(),
+                                        end.z,
+                                        z_bounds[0],
+                                        z_bounds[1]
+                                    ),
+                                ));
+                            }
+                        }
+                        let far = |p: DVec3| (p.truncate() - pivot).length();
+                        if far(ends[0]) >= far(ends[1]) {
+                            ends[0].truncate()
+                        } else {
+                            ends[1].truncate()
+                        }
+                    } else {
+                        crate::solver::bodies::place(DVec2::from(corner), pivot, d, a)
+                    };
                     if let Some(why) = self.tank_wall_holding(x) {
                         return Err(bad(
                             &f,
@@ -269,6 +352,12 @@ impl Scenario {
                 ),
             ));
         }
+        if body.principal_moments.is_some() {
+            return Err(bad(
+                &format!("{field}.principal_moments"),
+                "is for free bodies; a prescribed body moves as its table says".into(),
+            ));
+        }
         for (what, v) in [
             ("mass", body.mass),
             ("moment_of_inertia", body.moment_of_inertia),
@@ -334,6 +423,43 @@ impl Scenario {
                 ));
             }
             (FreeMotion::Heave, None) => {}
+            (FreeMotion::Rigid, Some(_)) => {
+                return Err(bad(
+                    &format!("{field}.moment_of_inertia"),
+                    "is for free = \"planar\"; a rigid body takes principal_moments = [Ix, Iy, Iz] (kg m²)".into(),
+                ));
+            }
+            (FreeMotion::Rigid, None) => {}
+        }
+        match (dof, body.principal_moments) {
+            (FreeMotion::Rigid, _) if self.dimensions == 2 => {
+                return Err(bad(
+                    &format!("{field}.free"),
+                    "\"rigid\" turns a body about any axis, which needs 3-D (dimensions = 3); in 2-D use \"planar\"".into(),
+                ));
+            }
+            (FreeMotion::Rigid, None) => {
+                return Err(bad(
+                    &format!("{field}.principal_moments"),
+                    "a rigid body needs its principal moments of inertia [Ix, Iy, Iz] (kg m²) about axes through its centre of mass along x, y and z".into(),
+                ));
+            }
+            (FreeMotion::Rigid, Some(m)) => {
+                for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                    Self::positive(
+                        file,
+                        &format!("{field}.principal_moments[{k}] (about {axis})"),
+                        m[k],
+                    )?;
+                }
+            }
+            (_, Some(_)) => {
+                return Err(bad(
+                    &format!("{field}.principal_moments"),
+                    "is for free = \"rigid\" (3-D)".into(),
+                ));
+            }
+            (_, None) => {}
         }
         if let Some(m) = body.fictitious_mass
             && !(m.is_finite() && m >= 0.0)
@@ -351,13 +477,8 @@ impl Scenario {
                 "must be a finite time".into(),
             ));
         }
-        if let Some(c) = body.centre_of_mass
-            && !c.iter().all(|v| v.is_finite())
-        {
-            return Err(bad(
-                &format!("{field}.centre_of_mass"),
-                "must be two finite numbers".into(),
-            ));
+        if let Some(c) = &body.centre_of_mass {
+            self.check_point(file, &format!("{field}.centre_of_mass"), c)?;
         }
         Ok(())
     }

@@ -18,8 +18,16 @@ impl Scenario {
                 format!("must be zero or positive, got {}", ph.viscosity),
             ));
         }
-        if !ph.gravity.iter().all(|g| g.is_finite()) {
-            return Err(bad("physics.gravity", "must be two finite numbers".into()));
+        let fits = ph.gravity.len() == 2 || (ph.gravity.len() == 3 && self.dimensions == 3);
+        if !fits || !ph.gravity.iter().all(|g| g.is_finite()) {
+            return Err(bad(
+                "physics.gravity",
+                if self.dimensions == 3 {
+                    "must be two or three finite numbers, [gx, gy] or [gx, gy, gz] (m/s²)".into()
+                } else {
+                    "must be two finite numbers, [gx, gy] (m/s²)".into()
+                },
+            ));
         }
         for (field, re) in [
             ("physics.re_number_density", ph.re_number_density),
@@ -69,7 +77,7 @@ impl Scenario {
                 ),
             ));
         }
-        if ph.gravity[0].hypot(ph.gravity[1]) <= 0.0 {
+        if ph.gravity.iter().all(|&g| g == 0.0) {
             return Err(bad(
                 "physics.gravity",
                 "grains need gravity to settle".into(),

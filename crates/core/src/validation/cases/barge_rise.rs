@@ -42,7 +42,7 @@ pub const FINAL_DRAFT: Criterion = Criterion {
     quantity: "the level the draft settles to (the fit's), against Archimedes' without the load",
     unit: "mm",
     tolerance: Tolerance::Reported,
-    tolerance_source: "reported: the rise above judges the same level against the same Archimedes, with the target's 5 % of the rise (3.1 mm); 5 % of the final draft would be 1.4 mm, tighter than asked",
+    tolerance_source: "reported: the rise above judges the same level against the same Archimedes, with the target's 5 % of the rise (3.1 mm); 5 % of the final draft would be 1.4 mm, tighter than the target",
     known_gap: None,
 };
 

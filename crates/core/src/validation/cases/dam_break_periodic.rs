@@ -2,10 +2,10 @@
 //! `dam-break-periodic-3d.toml`, the dam break of `dam-break-3d.toml` (a = 10 cm) at
 //! d0 = a/20 in a slab 7 columns broad whose breadth is a period, and the same scenario
 //! with its breadth taken away, run in 2-D. The quick run takes d0 = a/10 (the slab still
-//! 7 columns) and holds the front to a regression bound. Issue 32 asks that a dam break in a channel one
-//! column wide with periodic or free-slip sides match the 2-D run within 5 %; the slab is
-//! the narrowest period the minimum-image convention allows (more than twice the largest
-//! radius, 3.1 d0), so it is seven columns, not one (docs/three-d.md says why).
+//! 7 columns) and holds the front to a regression bound. The target is a dam break in a
+//! channel one column wide with periodic or free-slip sides matching the 2-D run within 5 %;
+//! the slab is the narrowest period the minimum-image convention allows (more than twice
+//! the largest radius, 3.1 d0), so it is seven columns, not one (docs/three-d.md says why).
 //!
 //! Judged: the surge front Z = x/a at every frame with 1 ≤ T ≤ 3 (T = t √(2g/a)), the
 //! worst |Z₃/Z₂ − 1|, and its speed dZ/dT there. Reported: the column's residual height at

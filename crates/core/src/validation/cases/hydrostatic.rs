@@ -24,7 +24,7 @@ pub const PRESSURE: Criterion = Criterion {
     quantity: "hydrostatic pressure, worst |p/ρgh − 1| of 7 depths (3–17 cm)",
     unit: "",
     tolerance: Tolerance::AtMost(0.05),
-    tolerance_source: "the tolerance asked of the hydrostatic benchmark (5 %); ρ g d0/2 = 49 Pa is 16 % of ρgh at 3 cm, so a surface half a particle off fails it",
+    tolerance_source: "the hydrostatic benchmark's tolerance (5 %); ρ g d0/2 = 49 Pa is 16 % of ρgh at 3 cm, so a surface half a particle off fails it",
     known_gap: None,
 };
 
@@ -149,7 +149,7 @@ pub fn measure(
 /// 1 + k·1e-9 (as the lock exchange's). Still water is not still in any scheme
 /// (docs/step-map.md), so one run's mean pressure over a second is one sample of its noise:
 /// runs that differ in rounding only read 0.015–0.053 at their worst depth (the paper's
-/// scheme, 2026-12-17), across the 5 % asked. The case reads the members' mean profile.
+/// scheme, 2026-12-17), across the 5 % tolerance. The case reads the members' mean profile.
 const MEMBERS: usize = 5;
 
 fn run(opts: &Options) -> anyhow::Result<CaseOutput> {

@@ -22,7 +22,7 @@ pub const PRESSURE: Criterion = Criterion {
     quantity: "hydrostatic pressure in 3-D, worst |p/ρgh − 1| of 5 depths (3–12 cm)",
     unit: "",
     tolerance: Tolerance::AtMost(0.05),
-    tolerance_source: "the tolerance asked of the hydrostatic benchmark (5 %), as in 2-D",
+    tolerance_source: "the hydrostatic benchmark's tolerance (5 %), as in 2-D",
     known_gap: Some("docs/three-d.md"),
 };
 
@@ -32,7 +32,7 @@ pub const PRESSURE_BOUND: Criterion = Criterion {
     quantity: "hydrostatic pressure in 3-D, worst |p/ρgh − 1| of 5 depths (regression bound)",
     unit: "",
     tolerance: Tolerance::AtMost(0.10),
-    tolerance_source: "twice the 5 % asked: the shallowest depth reads 5–8 % low (docs/three-d.md); a layer's error would read 33 %",
+    tolerance_source: "twice the 5 % tolerance: the shallowest depth reads 5–8 % low (docs/three-d.md); a layer's error would read 33 %",
     known_gap: None,
 };
 

@@ -7,10 +7,10 @@
 //! 0.48 (Shin, Dalziel & Linden 2004).
 //!
 //! One run is one sample of the particles' noise (it grows by about e³⁰ over the run), so
-//! the full version asks the mean of several members, member k with gravity scaled by
+//! the full version takes the mean of several members, member k with gravity scaled by
 //! 1 + k·10⁻⁹ (Fr read from the file's constants changes by 1e-8): five at H/d0 = 15,
 //! two at 30 (`refined(2)`, about 3.5 minutes each on two cores) and one at 45
-//! (`refined(3)`, about 12 minutes), the three depths asked.
+//! (`refined(3)`, about 12 minutes), the three depths of the target.
 
 use crate::analysis::{LockFronts, front_speed, lock_exchange_fronts};
 use crate::scenario::Scenario;

@@ -34,7 +34,7 @@ pub const THICKNESS: Criterion = Criterion {
     quantity: "current's thickness h/D behind the head (H/3 to H)",
     unit: "",
     tolerance: Tolerance::AtMost(0.5),
-    tolerance_source: "a gravity current, not a collapsing column: Benjamin's relation is asked of a current thinner than the energy-conserving h = D/2 (measured 0.30)",
+    tolerance_source: "a gravity current, not a collapsing column: Benjamin's relation is applied to a current thinner than the energy-conserving h = D/2 (measured 0.30)",
     known_gap: None,
 };
 
