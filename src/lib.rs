@@ -29,6 +29,7 @@ pub mod replay;
 pub mod rrd;
 pub mod status;
 pub mod sweep;
+pub mod tables;
 pub mod validate;
 #[cfg(feature = "window")]
 pub mod viewer;

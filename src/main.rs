@@ -107,6 +107,16 @@ enum Command {
     /// Time a stretch of steps of a scenario and print each stage's cost in ms per step and
     /// µs per particle-step (nothing is written unless --json is given).
     Profile(ProfileArgs),
+    /// Write the README's tables from the committed captures (validation, cost by stage,
+    /// side by side); with --check write nothing and list every table and quoted number of
+    /// the prose that disagrees with its capture (non-zero exit if any).
+    Tables {
+        #[arg(long)]
+        check: bool,
+        /// The repository's root.
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+    },
 }
 
 #[derive(clap::Args)]
@@ -484,6 +494,7 @@ fn real_main() -> anyhow::Result<()> {
             print_to_stdout(&out)
         }
         Command::Profile(args) => profile(args),
+        Command::Tables { check, root } => tables(check, &root),
         Command::Scenarios => {
             let mut out = String::new();
             for (name, text) in BUILTIN {
@@ -493,6 +504,30 @@ fn real_main() -> anyhow::Result<()> {
             print_to_stdout(&out)
         }
     }
+}
+
+fn tables(check: bool, root: &std::path::Path) -> anyhow::Result<()> {
+    use sediment_mps::tables;
+    if check {
+        let problems = tables::check(root);
+        for p in &problems {
+            eprintln!("{p}");
+        }
+        anyhow::ensure!(
+            problems.is_empty(),
+            "{} disagreement(s) between the prose and the captures",
+            problems.len()
+        );
+        println!(
+            "the tables and {} quoted numbers agree with their captures",
+            tables::CLAIMS.len()
+        );
+        return Ok(());
+    }
+    for w in tables::write(root)? {
+        println!("wrote {w}");
+    }
+    Ok(())
 }
 
 /// Writes a listing to stdout; a reader that stops early (`check FILE | head`) is not an
