@@ -18,6 +18,7 @@ pub use sediment_mps_core::{
 };
 pub use sediment_mps_render as render;
 
+pub mod check;
 pub mod convergence;
 pub mod dimension;
 pub mod ensemble;

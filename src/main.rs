@@ -3,7 +3,6 @@
 use clap::{Parser, Subcommand};
 use sediment_mps::headless::{self, RunOptions};
 use sediment_mps::scenario::{BUILTIN, Scenario};
-use sediment_mps::status::Status;
 #[cfg(feature = "window")]
 use sediment_mps::viewer::ViewOptions;
 #[cfg(feature = "window")]
@@ -453,46 +452,10 @@ fn real_main() -> anyhow::Result<()> {
         Command::Validate(args) => validate(args),
         #[cfg(feature = "window")]
         Command::View(args) => view(args),
-        Command::Check { scenario, refine } => {
-            let (sc, file) = Scenario::load(scenario.as_deref().unwrap_or(DEFAULT))?;
-            let (sc, file) = match refine {
-                Some(k) => (sc.refined(k, &file)?, format!("{file} with --refine {k}")),
-                None => (sc, file),
-            };
-            use sediment_mps::solver::Kind;
-            let kinds = [Kind::Liquid, Kind::Solid, Kind::Wall];
-            let counts = if sc.dimensions == 3 {
-                let p = sc.setup_in::<glam::DVec3>().state.particles;
-                kinds.map(|k| p.count(k))
-            } else {
-                let p = sc.setup().state.particles;
-                kinds.map(|k| p.count(k))
-            };
-            let count = |k: Kind| counts[k as usize];
-            use std::fmt::Write;
-            let mut out = String::new();
-            writeln!(
-                out,
-                "{file}: {:?} is valid ({}-D): {} liquid, {} solid, {} wall particles",
-                sc.name,
-                sc.dimensions,
-                count(Kind::Liquid),
-                count(Kind::Solid),
-                count(Kind::Wall)
-            )?;
-            let (text, label) = Scenario::load_text(scenario.as_deref().unwrap_or(DEFAULT))?;
-            writeln!(out, "numerical settings (field = value  [source]):")?;
-            for s in sediment_mps::scenario::scheme::resolved_settings(&text, &label)? {
-                writeln!(out, "  {:40} = {:24} [{}]", s.field, s.value, s.source)?;
-            }
-            if refine.is_some() {
-                writeln!(
-                    out,
-                    "  (tank.wall_layers above is the file's; --refine multiplies it)"
-                )?;
-            }
-            print_to_stdout(&out)
-        }
+        Command::Check { scenario, refine } => print_to_stdout(&sediment_mps::check::report(
+            scenario.as_deref().unwrap_or(DEFAULT),
+            refine,
+        )?),
         Command::Profile(args) => profile(args),
         Command::Tables { check, root } => tables(check, &root),
         Command::Scenarios => {
@@ -634,19 +597,12 @@ fn validate(args: ValidateArgs) -> anyhow::Result<()> {
         report.failures,
         args.out.join("report.md").display()
     );
-    if let Some(baseline) = &baseline {
-        let found = sediment_mps::validate::regressions(baseline, &report)?;
-        anyhow::ensure!(
-            found.is_empty(),
-            "{} regression(s) against {}:\n{}",
-            found.len(),
-            args.baseline
-                .as_ref()
-                .map_or(String::new(), |p| p.display().to_string()),
-            found.join("\n")
-        );
+    match (&baseline, &args.baseline) {
+        (Some(baseline), Some(path)) => {
+            sediment_mps::validate::require_no_regressions(baseline, &report, path)
+        }
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 fn run(args: RunArgs) -> anyhow::Result<()> {
@@ -756,99 +712,29 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         "--wait and --sbatch-arg are for --scheduler slurm"
     );
     let jobs = jobs_or_cores(args.jobs)?;
-    let results =
-        sediment_mps::sweep::run(&file, &args.out, jobs, !args.quiet, stop_on_signals().ok())?;
-    let failed: Vec<String> = results
-        .iter()
-        .filter(|(_, s)| !s.finished())
-        .map(|(id, s)| format!("point {id}: {s}"))
-        .collect();
-    eprintln!(
-        "{} points; table in {}",
-        results.len(),
-        args.out.join("sweep.csv").display()
-    );
-    anyhow::ensure!(
-        failed.is_empty(),
-        "{} of {} points did not finish (run again to resume):\n{}",
-        failed.len(),
-        results.len(),
-        failed.join("\n")
-    );
-    Ok(())
+    sediment_mps::sweep::run_all(&file, &args.out, jobs, !args.quiet, stop_on_signals().ok())
 }
 
 /// `sweep SWEEP.toml --scheduler slurm [--wait]`.
 fn sweep_slurm(file: &std::path::Path, args: SweepArgs) -> anyhow::Result<()> {
-    use sediment_mps::sweep::{self, slurm};
+    use sediment_mps::sweep::slurm;
     let opts = slurm::SlurmOptions {
         max_running: args.jobs,
         sbatch_args: args.sbatch_arg.clone(),
     };
-    let (job, points) = match slurm::submit(file, &args.out, &opts)? {
-        slurm::Submission::NothingToDo { points } => {
-            eprintln!(
-                "all {points} points have finished; table in {}",
-                args.out.join("sweep.csv").display()
-            );
-            return Ok(());
-        }
-        slurm::Submission::Submitted { job, points } => (job, points),
+    let stop = if args.wait {
+        stop_on_signals().ok()
+    } else {
+        None
     };
-    eprintln!(
-        "submitted {} points as the Slurm job array {job} (script {}, logs in {})",
-        points.len(),
-        args.out.join("sweep.sbatch").display(),
-        args.out.join("slurm").display()
-    );
-    println!("{job}");
-    if !args.wait {
-        eprintln!(
-            "when it has ended: sediment-mps sweep collect {}",
-            args.out.display()
-        );
-        return Ok(());
-    }
-    let stop = stop_on_signals().ok();
-    slurm::wait(
-        &job,
-        std::time::Duration::from_secs(1),
+    slurm::run(
+        file,
+        &args.out,
+        &opts,
+        args.wait,
         !args.quiet,
         stop.as_deref(),
-    )?;
-    let table = sweep::collect(&args.out)?;
-    let failed: Vec<String> = points
-        .iter()
-        .map(|&id| (id, sweep::point_status(&sweep::point_dir(&args.out, id))))
-        .filter(|(_, s)| s.as_ref().is_none_or(|r| r.status != Status::Completed))
-        .map(|(id, s)| {
-            let s = s.map_or("not finished".into(), |r| r.to_string());
-            format!("point {id}: {s}")
-        })
-        .collect();
-    let states = slurm::final_states(&job);
-    eprintln!("job {job} ended; table in {}", table.display());
-    anyhow::ensure!(
-        failed.is_empty(),
-        "{} of {} points did not finish (run again to resume; task logs in {}){}:\n{}",
-        failed.len(),
-        points.len(),
-        args.out.join("slurm").display(),
-        if states.is_empty() {
-            String::new()
-        } else {
-            format!(
-                "; task states: {}",
-                states
-                    .iter()
-                    .map(|(t, s)| format!("{t} {s}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        },
-        failed.join("\n")
-    );
-    Ok(())
+    )
 }
 
 fn figures(args: FiguresArgs) -> anyhow::Result<()> {

@@ -265,6 +265,36 @@ pub fn run(
     Ok(results)
 }
 
+/// `sweep SWEEP.toml --out DIR` on the local pool: [`run`], then an error naming every
+/// point that did not finish (a run again resumes them).
+pub fn run_all(
+    sweep: &Path,
+    out: &Path,
+    jobs: usize,
+    progress: bool,
+    stop: Option<Arc<AtomicBool>>,
+) -> anyhow::Result<()> {
+    let results = run(sweep, out, jobs, progress, stop)?;
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|(_, s)| !s.finished())
+        .map(|(id, s)| format!("point {id}: {s}"))
+        .collect();
+    eprintln!(
+        "{} points; table in {}",
+        results.len(),
+        out.join("sweep.csv").display()
+    );
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {} points did not finish (run again to resume):\n{}",
+        failed.len(),
+        results.len(),
+        failed.join("\n")
+    );
+    Ok(())
+}
+
 /// Runs point `id` of the sweep in `out` from what its folder holds (written by
 /// [`run`] or [`slurm::submit`]), one solver thread, and returns its status: completed,
 /// skipped (finished before), stopped or failed. The local pool and every task of a Slurm

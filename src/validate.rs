@@ -278,6 +278,24 @@ pub fn read_report(path: &Path) -> anyhow::Result<Report> {
         .with_context(|| format!("{}: not a validation report", path.display()))
 }
 
+/// An error listing every regression of `report` against `baseline` (read from `path`),
+/// if there is any ([`regressions`]).
+pub fn require_no_regressions(
+    baseline: &Report,
+    report: &Report,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let found = regressions(baseline, report)?;
+    anyhow::ensure!(
+        found.is_empty(),
+        "{} regression(s) against {}:\n{}",
+        found.len(),
+        path.display(),
+        found.join("\n")
+    );
+    Ok(())
+}
+
 /// Where `report` ranks below `baseline`, one line each: a case whose verdict is lower
 /// than the baseline's, and a reading (found by its case, its quantity and which of the
 /// case's readings of that quantity it is) whose verdict is lower, such as a pass that

@@ -217,3 +217,75 @@ pub fn wait(
         std::thread::sleep(poll);
     }
 }
+
+/// `sweep SWEEP.toml --scheduler slurm`: submits the points not finished yet as one job
+/// array; with `wait`, waits for it (`stop` cancels it), collects the table and fails
+/// naming every point that did not finish, with the tasks' states.
+pub fn run(
+    file: &Path,
+    out: &Path,
+    opts: &SlurmOptions,
+    wait_for_it: bool,
+    progress: bool,
+    stop: Option<&AtomicBool>,
+) -> anyhow::Result<()> {
+    use crate::status::Status;
+    let (job, points) = match submit(file, out, opts)? {
+        Submission::NothingToDo { points } => {
+            eprintln!(
+                "all {points} points have finished; table in {}",
+                out.join("sweep.csv").display()
+            );
+            return Ok(());
+        }
+        Submission::Submitted { job, points } => (job, points),
+    };
+    eprintln!(
+        "submitted {} points as the Slurm job array {job} (script {}, logs in {})",
+        points.len(),
+        out.join("sweep.sbatch").display(),
+        out.join("slurm").display()
+    );
+    println!("{job}");
+    if !wait_for_it {
+        eprintln!(
+            "when it has ended: sediment-mps sweep collect {}",
+            out.display()
+        );
+        return Ok(());
+    }
+    wait(&job, Duration::from_secs(1), progress, stop)?;
+    let table = super::collect(out)?;
+    let failed: Vec<String> = points
+        .iter()
+        .map(|&id| (id, super::point_status(&point_dir(out, id))))
+        .filter(|(_, s)| s.as_ref().is_none_or(|r| r.status != Status::Completed))
+        .map(|(id, s)| {
+            let s = s.map_or("not finished".into(), |r| r.to_string());
+            format!("point {id}: {s}")
+        })
+        .collect();
+    let states = final_states(&job);
+    eprintln!("job {job} ended; table in {}", table.display());
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {} points did not finish (run again to resume; task logs in {}){}:\n{}",
+        failed.len(),
+        points.len(),
+        out.join("slurm").display(),
+        if states.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; task states: {}",
+                states
+                    .iter()
+                    .map(|(t, s)| format!("{t} {s}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
+        failed.join("\n")
+    );
+    Ok(())
+}
