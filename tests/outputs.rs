@@ -258,6 +258,53 @@ fn pressure_probes_are_written_every_step_with_their_peaks_in_the_summary() {
     }
 }
 
+/// With grain classes, `summary.json` gives each class's solids and the share of them in
+/// suspension (more than 2 cm above the bed), the main grains first; the shares are the
+/// last frame's, counted here again from `final_state.csv`'s solids and the classes.
+#[test]
+fn each_grain_class_has_its_suspension_in_the_summary() {
+    let dir = scratch("grain-classes");
+    let file = dir.join("classes.toml");
+    let text = sediment_mps::scenario::builtin("settling-column").unwrap().replace(
+        "settling = \"ferguson-church-2004\"\n",
+        "settling = \"ferguson-church-2004\"\n\n[[sediment.classes]]\nname = \"silt\"\ngrain_diameter = 3.0e-5\nfraction = 0.25\n",
+    );
+    std::fs::write(&file, text).unwrap();
+    let r = run(RunOptions {
+        scenario: file.to_str().unwrap().into(),
+        until: Some(0.05),
+        out: dir.join("out"),
+        ..Default::default()
+    });
+    assert_eq!(r.end.outcome, Outcome::Completed);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    let classes = summary["engineering"]["suspended_by_class"]
+        .as_array()
+        .unwrap();
+    assert_eq!(classes.len(), 2, "{classes:?}");
+    assert_eq!(
+        (classes[0]["class"].as_str(), classes[1]["class"].as_str()),
+        (Some("main"), Some("silt"))
+    );
+    let state = &r.simulation.state.particles;
+    let solids = state.count(sediment_mps::solver::Kind::Solid);
+    let silt = state.grain_class.iter().filter(|&&c| c == 1).count();
+    assert_eq!(classes[1]["particles"].as_u64(), Some(silt as u64));
+    assert_eq!(
+        classes[0]["particles"].as_u64(),
+        Some((solids - silt) as u64)
+    );
+    assert_eq!(silt, (0.25 * solids as f64).round() as usize);
+    for c in classes {
+        let f = c["suspended_mass_fraction"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&f), "{c}");
+    }
+    // A column of suspension 30 cm deep: most of each class is above 2 cm at 0.05 s.
+    assert!(classes[1]["suspended_mass_fraction"].as_f64().unwrap() > 0.8);
+}
+
 #[test]
 fn a_damaged_or_foreign_checkpoint_is_a_clear_error() {
     let dir = scratch("damaged");

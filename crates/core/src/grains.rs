@@ -87,6 +87,17 @@ pub fn richardson_zaki_exponent(re: f64) -> f64 {
 /// deposit stays finite.
 pub const PACKED_CONCENTRATION: f64 = 0.6;
 
+/// A grain class beside the solid phase's main grains: its own grains for a `fraction` of
+/// every block's solid particles (each particle's class is its phase flag,
+/// [`crate::solver::Particles::grain_class`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GrainClass {
+    pub name: String,
+    /// The share of every block's solid particles in this class.
+    pub fraction: f64,
+    pub grains: Grains,
+}
+
 /// The grains of the solid phase, as the solver uses them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Grains {

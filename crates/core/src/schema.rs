@@ -200,6 +200,7 @@ impl<V: Vector> Frame<V> {
             body: Vec::new(),
             bodies: Vec::new(),
             probes: Vec::new(),
+            grain_class: Vec::new(),
         }
     }
 
@@ -235,7 +236,16 @@ impl<V: Vector> Frame<V> {
             }
         }
         f.body.extend_from_slice(&p.body);
+        // The classes only where there is more than one.
+        if p.grain_class.iter().any(|&c| c != 0) {
+            f.grain_class.extend_from_slice(&p.grain_class);
+        }
         f
+    }
+
+    /// Particle `i`'s grain class (0 in a frame without classes).
+    pub fn grain_class_of(&self, i: usize) -> u8 {
+        self.grain_class.get(i).copied().unwrap_or(0)
     }
 }
 

@@ -61,6 +61,10 @@ pub struct Frame<V: Vector = DVec2> {
     /// (empty where the scenario has none, or in a frame read back from particle CSVs).
     pub bodies: Vec<BodyState<V>>,
     pub probes: Vec<ProbeSample>,
+    /// Each particle's grain class ([`crate::solver::Particles::grain_class`]): empty where
+    /// the run has one (or a frame read back from particle CSVs); not a field of the
+    /// particle schema, for the reason `body` is not.
+    pub grain_class: Vec<u8>,
 }
 
 /// How a run ended.
@@ -422,6 +426,10 @@ impl MidPlane {
                 .collect(),
             bodies: Vec::new(),
             probes: f.probes.clone(),
+            grain_class: keep
+                .iter()
+                .filter_map(|&i| f.grain_class.get(i).copied())
+                .collect(),
         }
     }
 }

@@ -156,6 +156,7 @@ fn lattice_frame(d0: f64, field: impl Fn(DVec2) -> DVec2) -> Frame {
         body: vec![sediment_mps_core::solver::NO_BODY; n],
         bodies: Vec::new(),
         probes: Vec::new(),
+        grain_class: Vec::new(),
     }
 }
 

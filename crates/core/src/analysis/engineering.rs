@@ -10,7 +10,20 @@ pub struct Engineering {
     d0: f64,
     width: f64,
     density_solid: f64,
+    /// The grain classes' names, the main grains' first; empty without classes.
+    classes: Vec<String>,
     record: EngineeringRecord,
+}
+
+/// One grain class's suspension at the last frame.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ClassSuspension {
+    pub class: String,
+    /// The class's solid particles.
+    pub particles: usize,
+    /// The share of the class's solids more than [`super::SUSPENDED_ABOVE_M`] above the
+    /// bed.
+    pub suspended_mass_fraction: f64,
 }
 
 /// What `summary.json` says of them.
@@ -35,6 +48,36 @@ pub struct EngineeringRecord {
     /// bed): the surface's run-up.
     pub run_up_left_m: Option<f64>,
     pub run_up_right_m: Option<f64>,
+    /// Where the solids have several grain classes: each class's suspension at the last
+    /// frame, the main grains first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub suspended_by_class: Vec<ClassSuspension>,
+}
+
+/// Each class's solids and the share of them above [`super::SUSPENDED_ABOVE_M`].
+pub fn suspension_by_class<V: crate::space::Vector>(
+    f: &Frame<V>,
+    classes: &[String],
+) -> Vec<ClassSuspension> {
+    use crate::solver::Kind;
+    let mut counts = vec![(0usize, 0usize); classes.len()];
+    for i in 0..f.pos.len() {
+        if f.kind[i] != Kind::Solid {
+            continue;
+        }
+        let c = (f.grain_class_of(i) as usize).min(classes.len() - 1);
+        counts[c].0 += 1;
+        counts[c].1 += usize::from(f.pos[i].y() > super::SUSPENDED_ABOVE_M);
+    }
+    classes
+        .iter()
+        .zip(counts)
+        .map(|(name, (n, above))| ClassSuspension {
+            class: name.clone(),
+            particles: n,
+            suspended_mass_fraction: if n > 0 { above as f64 / n as f64 } else { 0.0 },
+        })
+        .collect()
 }
 
 impl Engineering {
@@ -43,6 +86,13 @@ impl Engineering {
             d0: header.d0(),
             width: header.tank.x,
             density_solid: header.params.density_solid,
+            classes: if header.params.grain_classes.is_empty() {
+                Vec::new()
+            } else {
+                std::iter::once("main".to_string())
+                    .chain(header.params.grain_classes.iter().map(|c| c.name.clone()))
+                    .collect()
+            },
             record: EngineeringRecord::default(),
         }
     }
@@ -79,6 +129,9 @@ impl Engineering {
         r.suspended_mass_kg_per_m = Some(s.suspension.mass);
         r.suspended_mass_fraction = Some(s.suspension.mass_fraction);
         r.turbidity_max = Some(s.suspension.turbidity_max());
+        if !self.classes.is_empty() {
+            r.suspended_by_class = suspension_by_class(f, &self.classes);
+        }
         s
     }
 

@@ -86,6 +86,10 @@ impl Scenario {
             reorder_every: crate::solver::REORDER_EVERY,
             periodic_z: self.tank.periodic_breadth,
             grains: self.sediment.as_ref().map(|s| s.grains(ph)),
+            grain_classes: self
+                .sediment
+                .as_ref()
+                .map_or_else(Vec::new, |s| s.grain_classes(ph)),
         }
     }
 
@@ -259,6 +263,36 @@ impl Scenario {
             .collect()
     }
 
+    /// Each site's grain class among a block's sites of `kinds`: exactly round(f N) of its
+    /// N solid sites in each class of fraction f (the main grains the rest), chosen by a
+    /// seeded shuffle of the solids apart from the one that picks them; 0 for the others.
+    fn grain_classes_of(&self, kinds: &[Kind], seed: u64) -> Vec<u8> {
+        let mut classes = vec![0u8; kinds.len()];
+        let Some(sed) = self.sediment.as_ref().filter(|s| !s.classes.is_empty()) else {
+            return classes;
+        };
+        let mut solids: Vec<usize> = (0..kinds.len())
+            .filter(|&i| kinds[i] == Kind::Solid)
+            .collect();
+        // Another stream than the mixture's solid sites': the classes are not the sites'
+        // order again.
+        let mut rng = SplitMix64(seed ^ 0x6772_6169_6e5f_636c);
+        for i in (1..solids.len()).rev() {
+            let j = (rng.next() % (i as u64 + 1)) as usize;
+            solids.swap(i, j);
+        }
+        let n = solids.len() as f64;
+        let mut at = 0;
+        for (k, c) in sed.classes.iter().enumerate() {
+            let count = ((c.fraction * n).round() as usize).min(solids.len() - at);
+            for &i in &solids[at..at + count] {
+                classes[i] = (k + 1) as u8;
+            }
+            at += count;
+        }
+        classes
+    }
+
     /// The initial particles and gates in 2-D.
     pub(super) fn particles(&self) -> (Particles, Vec<Gate>) {
         self.particles_in()
@@ -311,8 +345,10 @@ impl Scenario {
                 }
                 _ => p,
             };
-            for (p, k) in sites.into_iter().zip(kinds) {
+            let classes = self.grain_classes_of(&kinds, b.seed.unwrap_or(0));
+            for ((p, k), c) in sites.into_iter().zip(kinds).zip(classes) {
                 parts.push(displace(p), k, NO_GATE);
+                *parts.grain_class.last_mut().unwrap() = c;
             }
         }
         for (x, y, z) in self.tank_walls(V::DIM) {

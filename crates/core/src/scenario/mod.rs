@@ -214,19 +214,71 @@ pub struct Sediment {
     /// Richardson & Zaki's n in place of their value for the grain Reynolds number.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hindrance_exponent: Option<f64>,
+    /// `[[sediment.classes]]`: more grain classes beside the main grains above, each
+    /// taking its `fraction` of every block's solid particles (the main grains the rest),
+    /// with the same settling law.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub classes: Vec<GrainClassSpec>,
+}
+
+/// A grain class of `[[sediment.classes]]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GrainClassSpec {
+    pub name: String,
+    /// Grain diameter D (m), smaller than d0.
+    pub grain_diameter: f64,
+    /// The share of every block's solid particles in this class, in (0, 1); the classes'
+    /// shares sum to less than 1, the main grains taking the rest.
+    pub fraction: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settling_velocity: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hindrance_exponent: Option<f64>,
 }
 
 impl Sediment {
-    /// The grains as the solver uses them, in a liquid of `physics`.
+    /// The main grains as the solver uses them, in a liquid of `physics`.
     pub fn grains(&self, physics: &Physics) -> crate::grains::Grains {
+        self.grains_of(
+            self.grain_diameter,
+            self.settling_velocity,
+            self.hindrance_exponent,
+            physics,
+        )
+    }
+
+    /// The other classes as the solver uses them.
+    pub fn grain_classes(&self, physics: &Physics) -> Vec<crate::grains::GrainClass> {
+        self.classes
+            .iter()
+            .map(|c| crate::grains::GrainClass {
+                name: c.name.clone(),
+                fraction: c.fraction,
+                grains: self.grains_of(
+                    c.grain_diameter,
+                    c.settling_velocity,
+                    c.hindrance_exponent,
+                    physics,
+                ),
+            })
+            .collect()
+    }
+
+    /// Grains of diameter `d` by the settling law, or with the settling velocity and
+    /// hindrance exponent given.
+    fn grains_of(
+        &self,
+        d: f64,
+        settling_velocity: Option<f64>,
+        hindrance_exponent: Option<f64>,
+        physics: &Physics,
+    ) -> crate::grains::Grains {
         let r = physics.density_solid / physics.density_liquid - 1.0;
         let g = physics.gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
-        let d = self.grain_diameter;
-        let w = self
-            .settling_velocity
+        let w = settling_velocity
             .unwrap_or_else(|| self.settling.settling_velocity(d, r, g, physics.viscosity));
-        let n = self
-            .hindrance_exponent
+        let n = hindrance_exponent
             .unwrap_or_else(|| crate::grains::richardson_zaki_exponent(w * d / physics.viscosity));
         crate::grains::Grains {
             diameter: d,

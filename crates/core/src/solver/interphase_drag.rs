@@ -27,12 +27,13 @@ use rayon::prelude::*;
 const TOLERANCE: f64 = 1e-10;
 const MAX_ITERATIONS: usize = 500;
 
-/// Applies the drag of `grains` to the fluid particles' velocities and positions. `nb` are
+/// Applies the drag of `grains` (class k's at index k, [`Particles::grain_class`]) to the
+/// fluid particles' velocities and positions. `nb` are
 /// the neighbours at r* (within the number-density radius at least); the weights are
 /// taken at the corrected positions. Returns the largest PCG report of the components.
 pub(super) fn apply<V: Vector>(
     cx: StepContext<V>,
-    grains: &Grains,
+    grains: &[&Grains],
     parts: &mut Particles<V>,
     nb: &NeighborList,
 ) -> Result<PcgReport, PcgError> {
@@ -63,7 +64,8 @@ pub(super) fn apply<V: Vector>(
                 .map(|j| weight(per.delta(pos[j], pos[i]).length(), re))
                 .sum();
             if total > 0.0 {
-                let tau = grains.relaxation_time(parts.concentration[i], ratio, g);
+                let class = parts.grain_class.get(i).copied().unwrap_or(0) as usize;
+                let tau = grains[class].relaxation_time(parts.concentration[i], ratio, g);
                 p.density_solid / (tau * total)
             } else {
                 0.0
@@ -228,7 +230,7 @@ mod tests {
             n_fluid: parts.len(),
             per: Periodicity::NONE,
         };
-        apply(cx, p.grains.as_ref().unwrap(), parts, &nb).unwrap()
+        apply(cx, &[p.grains.as_ref().unwrap()], parts, &nb).unwrap()
     }
 
     /// The solid's partners: its liquid neighbours' weights w_j.

@@ -103,6 +103,11 @@ pub struct Particles<V = DVec2> {
     /// before the reordering has none; loading it numbers its particles in their order.)
     #[serde(default)]
     pub id: Vec<u32>,
+    /// A solid particle's grain class, its phase flag among the solids: 0 for the main
+    /// grains (and every other particle), k for [`Params::grain_classes`]`[k − 1]`. (A
+    /// checkpoint from before the classes has none: loading it gives every particle 0.)
+    #[serde(default)]
+    pub grain_class: Vec<u8>,
 }
 
 pub const NO_GATE: u32 = u32::MAX;
@@ -129,6 +134,7 @@ impl<V: Vector> Particles<V> {
         self.rest.push(pos);
         self.face.push(V::ZERO);
         self.id.push(self.id.len() as u32);
+        self.grain_class.push(0);
     }
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
@@ -171,6 +177,7 @@ impl<V: Vector> Particles<V> {
             rest: pick(&self.rest, idx),
             face: pick(&self.face, idx),
             id: pick(&self.id, idx),
+            grain_class: pick(&self.grain_class, idx),
         }
     }
 
@@ -180,6 +187,9 @@ impl<V: Vector> Particles<V> {
     pub fn number_if_unnumbered(&mut self) {
         if self.id.len() != self.len() {
             self.id = (0..self.len() as u32).collect();
+        }
+        if self.grain_class.len() != self.len() {
+            self.grain_class = vec![0; self.len()];
         }
     }
 
@@ -493,6 +503,10 @@ pub struct Params<V = DVec2> {
     /// ([`interphase_drag`]); `None` is the paper's model, without drag.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub grains: Option<crate::grains::Grains>,
+    /// The grain classes beside the main grains: class k ≥ 1 of
+    /// [`Particles::grain_class`] is `grain_classes[k − 1]`; empty with one class.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub grain_classes: Vec<crate::grains::GrainClass>,
 }
 
 impl<V: Vector> Params<V> {
@@ -545,6 +559,7 @@ impl Params<glam::DVec3> {
             reorder_every: self.reorder_every,
             periodic_z: false,
             grains: self.grains,
+            grain_classes: self.grain_classes.clone(),
         }
     }
 }
@@ -968,10 +983,14 @@ impl<V: Vector> Solver<V> {
                 dt,
             );
         }
-        if let Some(grains) = &p.grains {
+        if let Some(main) = &p.grains {
+            // Class k's grains at index k.
+            let classes: Vec<&crate::grains::Grains> = std::iter::once(main)
+                .chain(p.grain_classes.iter().map(|c| &c.grains))
+                .collect();
             timers
                 .time(Stage::InterphaseDrag, || {
-                    interphase_drag::apply(cx, grains, &mut state.particles, nb)
+                    interphase_drag::apply(cx, &classes, &mut state.particles, nb)
                 })
                 .map_err(|source| SolverError::Drag { step, time, source })?;
         }

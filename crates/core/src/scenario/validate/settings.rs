@@ -100,6 +100,70 @@ impl Scenario {
                 format!("must lie in [2, 6] (Richardson & Zaki: 2.39–4.65), got {n}"),
             ));
         }
+        self.validate_grain_classes(file, sed)
+    }
+
+    /// `[[sediment.classes]]`: unique names, grains like the main ones, and shares that
+    /// leave the main grains some (at most 254 classes: a class is one byte per particle).
+    fn validate_grain_classes(&self, file: &str, sed: &Sediment) -> Result<(), ScenarioError> {
+        let bad = |field: &str, problem: String| Self::invalid(file, field, problem);
+        let ph = &self.physics;
+        if sed.classes.len() > 254 {
+            return Err(bad(
+                "sediment.classes",
+                format!("at most 254 classes, got {}", sed.classes.len()),
+            ));
+        }
+        let mut names = std::collections::HashSet::new();
+        let mut total = 0.0;
+        for (k, c) in sed.classes.iter().enumerate() {
+            let field = |f: &str| format!("sediment.classes[{k}].{f}");
+            if c.name.trim().is_empty() || !names.insert(c.name.clone()) {
+                return Err(bad(
+                    &field("name"),
+                    format!("must be a unique, non-empty name, got {:?}", c.name),
+                ));
+            }
+            let d = c.grain_diameter;
+            if !(d.is_finite() && d > 0.0 && d < ph.d0) {
+                return Err(bad(
+                    &field("grain_diameter"),
+                    format!(
+                        "must be positive and smaller than physics.d0 = {} m, got {d}",
+                        ph.d0
+                    ),
+                ));
+            }
+            if !(c.fraction.is_finite() && c.fraction > 0.0 && c.fraction < 1.0) {
+                return Err(bad(
+                    &field("fraction"),
+                    format!(
+                        "is the class's share of the solid particles, in (0, 1), got {}",
+                        c.fraction
+                    ),
+                ));
+            }
+            total += c.fraction;
+            if let Some(w) = c.settling_velocity {
+                Self::positive(file, &field("settling_velocity"), w)?;
+            }
+            if let Some(n) = c.hindrance_exponent
+                && !(n.is_finite() && (2.0..=6.0).contains(&n))
+            {
+                return Err(bad(
+                    &field("hindrance_exponent"),
+                    format!("must lie in [2, 6] (Richardson & Zaki: 2.39–4.65), got {n}"),
+                ));
+            }
+        }
+        if total >= 1.0 {
+            return Err(bad(
+                "sediment.classes",
+                format!(
+                    "the classes' fractions sum to {total}: they must leave the main grains (sediment.grain_diameter) a share, so sum to less than 1"
+                ),
+            ));
+        }
         Ok(())
     }
 
