@@ -249,6 +249,29 @@ pub const CLAIMS: &[Claim] = &[
         },
     },
     Claim {
+        file: "docs/grains.md",
+        text: "At 1 s {} of the sand's and {} of the silt's solids are more than 2 cm above the bed (`captures/grain-classes/summary.json`).",
+        source: "captures/grain-classes/summary.json",
+        value: |root| {
+            let path = root.join("captures/grain-classes/summary.json");
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            let s: serde_json::Value = serde_json::from_str(&text)?;
+            let classes = s["engineering"]["suspended_by_class"]
+                .as_array()
+                .context("no engineering.suspended_by_class")?;
+            classes
+                .iter()
+                .map(|c| {
+                    let f = c["suspended_mass_fraction"]
+                        .as_f64()
+                        .context("no suspended_mass_fraction")?;
+                    Ok(format!("{:.0} %", 100.0 * f))
+                })
+                .collect()
+        },
+    },
+    Claim {
         file: "README.md",
         text: "Kleefsman's dam break stops at {} s",
         source: FULL,

@@ -113,6 +113,24 @@ impl PanelView {
 }
 
 const SEDIMENT: Rgba = [0.55, 0.33, 0.14, 1.0];
+
+/// The solids of grain class k ≥ 1 ([`sediment_mps_core::stream::Frame::grain_class`]),
+/// apart from the main grains' brown: ochre, dark umber, clay red, olive, in turn.
+const CLASS_COLOURS: [Rgba; 4] = [
+    [0.88, 0.66, 0.24, 1.0],
+    [0.30, 0.18, 0.08, 1.0],
+    [0.72, 0.36, 0.30, 1.0],
+    [0.50, 0.52, 0.22, 1.0],
+];
+
+/// The colour of a solid particle of grain class `class` in the phase mode, `main` for
+/// the main grains.
+pub fn sediment_colour(class: u8, main: Rgba) -> Rgba {
+    match class {
+        0 => main,
+        k => CLASS_COLOURS[(k as usize - 1) % CLASS_COLOURS.len()],
+    }
+}
 const WATER: Rgba = [0.55, 0.75, 1.0, 0.55];
 const WALL: Rgba = [0.55, 0.55, 0.55, 1.0];
 const SURFACE: Rgba = [0.0, 0.25, 0.75, 1.0];
@@ -233,7 +251,7 @@ fn draw_particles(
             (Kind::Wall, _) => WALL,
             (Kind::Liquid, ColorMode::Phase) if !opts.water_particles => continue,
             (Kind::Liquid, ColorMode::Phase) => WATER,
-            (Kind::Solid, ColorMode::Phase) => SEDIMENT,
+            (Kind::Solid, ColorMode::Phase) => sediment_colour(frame.grain_class_of(i), SEDIMENT),
             (_, mode) => {
                 let v = match mode {
                     ColorMode::Speed => frame.vel[i].length(),

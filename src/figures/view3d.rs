@@ -188,7 +188,9 @@ fn shown(frame: &Frame<DVec3>, opts: &View3dOptions, (lo, hi): (f64, f64)) -> Ve
     };
     let colour = |i: usize, water: Rgba| match (frame.kind[i], opts.color) {
         (Kind::Wall, _) => WALL,
-        (Kind::Solid, ColorMode::Phase) => SEDIMENT,
+        (Kind::Solid, ColorMode::Phase) => {
+            super::panel::sediment_colour(frame.grain_class_of(i), SEDIMENT)
+        }
         (Kind::Liquid, ColorMode::Phase) => water,
         (Kind::Liquid, _) if water[3] < 1.0 => {
             let [r, g, b, _] = field(i);

@@ -201,6 +201,8 @@ pub struct BedArea {
     d0: f64,
     tank: DVec3,
     density_solid: f64,
+    /// The grain classes' names, the main grains' first; empty without classes.
+    classes: Vec<String>,
     record: BedAreaRecord,
 }
 
@@ -249,6 +251,10 @@ pub struct BedAreaRecord {
     pub reach: Vec<DirectionalReach>,
     /// Over the run.
     pub run_up: WallRunUp,
+    /// Where the solids have several grain classes: each class's suspension at the last
+    /// frame, the main grains first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub suspended_by_class: Vec<super::engineering::ClassSuspension>,
 }
 
 impl BedArea {
@@ -259,12 +265,16 @@ impl BedArea {
             d0,
             tank,
             density_solid,
+            classes: Vec::new(),
             record: BedAreaRecord::default(),
         }
     }
 
     pub fn for_run(header: &RunHeader<DVec3>) -> Self {
-        Self::new(header.d0(), header.tank, header.params.density_solid)
+        Self {
+            classes: super::engineering::class_names(&header.params),
+            ..Self::new(header.d0(), header.tank, header.params.density_solid)
+        }
     }
 
     /// Reads one frame and returns its state.
@@ -290,6 +300,9 @@ impl BedArea {
         r.suspended_mass_kg = Some(s.suspension.mass);
         r.suspended_mass_fraction = Some(s.suspension.mass_fraction);
         r.turbidity_max = Some(s.suspension.turbidity_max());
+        if !self.classes.is_empty() {
+            r.suspended_by_class = super::engineering::suspension_by_class(f, &self.classes);
+        }
         r.reach = s.reach.map_or(Vec::new(), |reach| {
             (0..REACH_DIRECTIONS)
                 .map(|k| DirectionalReach {

@@ -54,6 +54,16 @@ pub struct EngineeringRecord {
     pub suspended_by_class: Vec<ClassSuspension>,
 }
 
+/// The grain classes' names, the main grains (`main`) first; empty with one class.
+pub fn class_names<V>(params: &crate::solver::Params<V>) -> Vec<String> {
+    if params.grain_classes.is_empty() {
+        return Vec::new();
+    }
+    std::iter::once("main".to_string())
+        .chain(params.grain_classes.iter().map(|c| c.name.clone()))
+        .collect()
+}
+
 /// Each class's solids and the share of them above [`super::SUSPENDED_ABOVE_M`].
 pub fn suspension_by_class<V: crate::space::Vector>(
     f: &Frame<V>,
@@ -86,13 +96,7 @@ impl Engineering {
             d0: header.d0(),
             width: header.tank.x,
             density_solid: header.params.density_solid,
-            classes: if header.params.grain_classes.is_empty() {
-                Vec::new()
-            } else {
-                std::iter::once("main".to_string())
-                    .chain(header.params.grain_classes.iter().map(|c| c.name.clone()))
-                    .collect()
-            },
+            classes: class_names(&header.params),
             record: EngineeringRecord::default(),
         }
     }

@@ -96,6 +96,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../../assets/scenarios/settling-column.toml"),
     ),
     (
+        "dump-sand-and-silt",
+        include_str!("../../../../assets/scenarios/dump-sand-and-silt.toml"),
+    ),
+    (
         "particle-cloud",
         include_str!("../../../../assets/scenarios/particle-cloud.toml"),
     ),
