@@ -542,10 +542,17 @@ impl<V: View> ViewerApp<V> {
                     let s = &self.session.scenario;
                     let probes: Vec<Probe> =
                         s.probes.iter().chain(&self.added_probes).cloned().collect();
-                    let speed = max_speed.max(0.05);
-                    V::paint(
-                        &mut scene, shown, &names, &self.look, &camera, size, speed, s, &probes,
-                    );
+                    let painting = view::Painting {
+                        shown,
+                        names: &names,
+                        look: &self.look,
+                        camera: &camera,
+                        size,
+                        reference_speed: max_speed.max(0.05),
+                        scenario: s,
+                        probes: &probes,
+                    };
+                    V::paint(&mut scene, &painting);
                 }
                 let scene = Arc::new(scene);
                 self.scene_cache = Some((key, scene.clone()));

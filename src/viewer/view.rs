@@ -50,24 +50,28 @@ pub trait View: Dimension {
         px: [f32; 2],
         size: [f32; 2],
     ) -> Result<Probe, String>;
-    /// The particle view of one frame: `names` are the named eddies' (A, A′, B, B′, or
-    /// empty), `probes` the run's probes with their z.
-    #[allow(clippy::too_many_arguments)]
-    fn paint(
-        scene: &mut Scene,
-        shown: &ViewFrame<Self>,
-        names: &[String],
-        look: &Self::Look,
-        camera: &Self::Camera,
-        size: [f32; 2],
-        reference_speed: f64,
-        scenario: &Scenario,
-        probes: &[Probe],
-    );
+    /// The particle view of one frame.
+    fn paint(scene: &mut Scene, view: &Painting<'_, Self>);
 
     /// The eddy search of a run's frames, where the dimension has one.
     fn eddy_search(header: &RunHeader<Self>) -> Option<(EddySettings, DVec2)>;
     fn find_eddies(settings: &EddySettings, upper: DVec2, frame: &Frame<Self>) -> Vec<Eddy>;
+}
+
+/// What a paint of the view draws, and how.
+pub struct Painting<'a, V: View> {
+    pub shown: &'a ViewFrame<V>,
+    /// The named eddies' names (A, A′, B, B′, or empty), in the order of `shown.eddies`.
+    pub names: &'a [String],
+    pub look: &'a V::Look,
+    pub camera: &'a V::Camera,
+    /// The view's size in physical pixels.
+    pub size: [f32; 2],
+    /// The speed at the top of the speed scale and the vectors' (m/s).
+    pub reference_speed: f64,
+    pub scenario: &'a Scenario,
+    /// The run's probes, with their z.
+    pub probes: &'a [Probe],
 }
 
 /// Where the 2-D view looks: the world point at the centre of the panel and the zoom.
@@ -184,19 +188,16 @@ impl View for DVec2 {
         })
     }
 
-    fn paint(
-        scene: &mut Scene,
-        shown: &ViewFrame<DVec2>,
-        names: &[String],
-        look: &DrawOptions,
-        camera: &Camera,
-        size: [f32; 2],
-        reference_speed: f64,
-        _scenario: &Scenario,
-        _probes: &[Probe],
-    ) {
-        let mut draw = look.clone();
-        draw.reference_speed = reference_speed;
+    fn paint(scene: &mut Scene, view: &Painting<'_, DVec2>) {
+        let Painting {
+            shown,
+            names,
+            camera,
+            size,
+            ..
+        } = *view;
+        let mut draw = view.look.clone();
+        draw.reference_speed = view.reference_speed;
         // The named eddies only (A, A′, B, B′), as in the figures.
         let eddies: Vec<(&str, &Eddy)> = names
             .iter()
@@ -336,17 +337,17 @@ impl View for DVec3 {
         })
     }
 
-    fn paint(
-        scene: &mut Scene,
-        shown: &ViewFrame<DVec3>,
-        _names: &[String],
-        look: &Look3d,
-        camera: &OrbitCamera,
-        size: [f32; 2],
-        reference_speed: f64,
-        scenario: &Scenario,
-        probes: &[Probe],
-    ) {
+    fn paint(scene: &mut Scene, view: &Painting<'_, DVec3>) {
+        let Painting {
+            shown,
+            look,
+            camera,
+            size,
+            reference_speed,
+            scenario,
+            probes,
+            ..
+        } = *view;
         let tank = tank_of(scenario);
         let opts = View3dOptions {
             color: look.color,
