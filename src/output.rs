@@ -529,6 +529,59 @@ fn write_line(out: &mut BufWriter<File>, path: &Path, line: &str) -> anyhow::Res
 const SUSPENDED_HEADER: &str = "time_s,solids,suspended_fraction,water_concentration,\
      suspended_mass,suspended_mass_fraction,turbidity_max";
 
+/// `suspended.csv`, in 2-D and 3-D: [`SUSPENDED_HEADER`], and where the solids have
+/// several grain classes one column more per class, `suspended_mass_fraction_NAME` (the
+/// share of the class's solids above the fixed height; the main grains' is `_main`). The
+/// header waits for the run header, which names the classes.
+struct SuspendedSeries {
+    path: PathBuf,
+    out: BufWriter<File>,
+    has_header: bool,
+}
+
+impl SuspendedSeries {
+    fn create(dir: &Path, resumed: bool) -> anyhow::Result<Self> {
+        let path = dir.join("suspended.csv");
+        let (out, has_header) = open_series(&path, resumed)?;
+        Ok(Self {
+            path,
+            out,
+            has_header,
+        })
+    }
+
+    /// Writes the header (unless a resumed run's file has it), with the classes' columns.
+    fn start(&mut self, classes: &[String]) -> anyhow::Result<()> {
+        if self.has_header {
+            return Ok(());
+        }
+        let mut line = SUSPENDED_HEADER.to_string();
+        for c in classes {
+            let name: String = c
+                .chars()
+                .map(|ch| if ch.is_alphanumeric() { ch } else { '_' })
+                .collect();
+            let _ = write!(line, ",suspended_mass_fraction_{name}");
+        }
+        self.has_header = true;
+        write_line(&mut self.out, &self.path, &line)
+    }
+
+    fn line(
+        &mut self,
+        time: f64,
+        counts: (usize, f64, f64),
+        s: &crate::analysis::Suspension,
+        by_class: &[crate::analysis::ClassSuspension],
+    ) -> anyhow::Result<()> {
+        let mut line = suspended_line(time, counts.0, counts.1, counts.2, s);
+        for c in by_class {
+            let _ = write!(line, ",{:.6}", c.suspended_mass_fraction);
+        }
+        write_line(&mut self.out, &self.path, &line)
+    }
+}
+
 /// One line of `suspended.csv` ([`SUSPENDED_HEADER`]).
 fn suspended_line(
     time: f64,
@@ -554,7 +607,7 @@ pub struct DepositLog {
     dir: PathBuf,
     bed: BufWriter<File>,
     bed_has_header: bool,
-    suspended: BufWriter<File>,
+    suspended: SuspendedSeries,
     turbidity: BufWriter<File>,
     turbidity_has_header: bool,
     engineering: Engineering,
@@ -563,11 +616,7 @@ pub struct DepositLog {
 impl DepositLog {
     /// `resumed`: append to the files the run's first part wrote ([`History::keep`]).
     pub fn create(dir: &Path, resumed: bool) -> anyhow::Result<Self> {
-        let (mut suspended, has_header) = open_series(&dir.join("suspended.csv"), resumed)?;
-        if !has_header {
-            writeln!(suspended, "{SUSPENDED_HEADER}")
-                .with_context(|| format!("cannot write {}", dir.join("suspended.csv").display()))?;
-        }
+        let suspended = SuspendedSeries::create(dir, resumed)?;
         let (bed, bed_has_header) = open_series(&dir.join("bed.csv"), resumed)?;
         let (turbidity, turbidity_has_header) = open_series(&dir.join("turbidity.csv"), resumed)?;
         Ok(Self {
@@ -585,6 +634,8 @@ impl DepositLog {
 impl Consumer for DepositLog {
     fn on_start(&mut self, header: &RunHeader) -> anyhow::Result<()> {
         self.engineering = Engineering::for_run(header);
+        self.suspended
+            .start(&crate::analysis::class_names(&header.params))?;
         if !self.turbidity_has_header {
             let mut line = String::from("time_s");
             for x in self.engineering.window_centres() {
@@ -619,17 +670,11 @@ impl Consumer for DepositLog {
             let _ = write!(line, ",{h:.4}");
         }
         write_line(&mut self.bed, &self.dir.join("bed.csv"), &line)?;
-        let suspended = suspended_line(
+        self.suspended.line(
             f.time,
-            s.solids,
-            s.suspended_fraction,
-            s.water_concentration,
+            (s.solids, s.suspended_fraction, s.water_concentration),
             &s.suspension,
-        );
-        write_line(
-            &mut self.suspended,
-            &self.dir.join("suspended.csv"),
-            &suspended,
+            &self.engineering.record().suspended_by_class,
         )?;
         let mut turbidity = format!("{:.6}", f.time);
         for c in &s.suspension.turbidity {
@@ -652,7 +697,7 @@ impl Consumer for DepositLog {
 pub struct BedAreaLog {
     dir: PathBuf,
     bed: BufWriter<File>,
-    suspended: BufWriter<File>,
+    suspended: SuspendedSeries,
     reach: BufWriter<File>,
     run_up: BufWriter<File>,
     area: BedArea,
@@ -691,7 +736,7 @@ impl BedAreaLog {
                 "time_s,footprint_x_min_m,footprint_x_max_m,footprint_z_min_m,footprint_z_max_m,\
                  centroid_x_m,centroid_z_m,spread_x_m,spread_z_m,covered_area_m2,max_thickness_m",
             )?,
-            suspended: series("suspended.csv", SUSPENDED_HEADER)?,
+            suspended: SuspendedSeries::create(dir, resumed)?,
             reach: series(
                 "surge_reach.csv",
                 &format!("time_s,{}", directions.join(",")),
@@ -707,7 +752,8 @@ impl BedAreaLog {
 impl Consumer<glam::DVec3> for BedAreaLog {
     fn on_start(&mut self, header: &RunHeader<glam::DVec3>) -> anyhow::Result<()> {
         self.area = BedArea::for_run(header);
-        Ok(())
+        self.suspended
+            .start(&crate::analysis::class_names(&header.params))
     }
     fn on_frame(&mut self, f: &Frame<glam::DVec3>) -> anyhow::Result<()> {
         let s = self.area.observe(f);
@@ -725,17 +771,11 @@ impl Consumer<glam::DVec3> for BedAreaLog {
             s.map.max()
         );
         write_line(&mut self.bed, &self.dir.join("bed.csv"), &bed)?;
-        let suspended = suspended_line(
+        self.suspended.line(
             f.time,
-            s.solids,
-            s.suspended_fraction,
-            s.water_concentration,
+            (s.solids, s.suspended_fraction, s.water_concentration),
             &s.suspension,
-        );
-        write_line(
-            &mut self.suspended,
-            &self.dir.join("suspended.csv"),
-            &suspended,
+            &self.area.record().suspended_by_class,
         )?;
         let mut reach = format!("{:.6}", f.time);
         for k in 0..crate::analysis::REACH_DIRECTIONS {

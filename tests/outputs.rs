@@ -259,8 +259,8 @@ fn pressure_probes_are_written_every_step_with_their_peaks_in_the_summary() {
 }
 
 /// With grain classes, `summary.json` gives each class's solids and the share of them in
-/// suspension (more than 2 cm above the bed), the main grains first; the shares are the
-/// last frame's, counted here again from `final_state.csv`'s solids and the classes.
+/// suspension (more than 2 cm above the bed), the main grains first, and `suspended.csv`
+/// a column of that share per class at every frame.
 #[test]
 fn each_grain_class_has_its_suspension_in_the_summary() {
     let dir = scratch("grain-classes");
@@ -303,6 +303,24 @@ fn each_grain_class_has_its_suspension_in_the_summary() {
     }
     // A column of suspension 30 cm deep: most of each class is above 2 cm at 0.05 s.
     assert!(classes[1]["suspended_mass_fraction"].as_f64().unwrap() > 0.8);
+    // suspended.csv has a column per class, its last line the summary's shares.
+    let csv = std::fs::read_to_string(dir.join("out/suspended.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with(",suspended_mass_fraction_main,suspended_mass_fraction_silt"),
+        "{header}"
+    );
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    for (k, c) in classes.iter().enumerate() {
+        let f = c["suspended_mass_fraction"].as_f64().unwrap();
+        assert!((last[last.len() - 2 + k] - f).abs() < 1e-6, "{k}: {last:?}");
+    }
 }
 
 #[test]

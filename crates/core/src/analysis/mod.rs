@@ -55,7 +55,9 @@ pub use deposit::{
     bin_centres, deposit, deposit_state, suspension,
 };
 pub use eddies::{Eddy, EddyParams, EddySettings, Rotation, detect_eddies};
-pub use engineering::{Engineering, EngineeringRecord};
+pub use engineering::{
+    ClassSuspension, Engineering, EngineeringRecord, class_names, suspension_by_class,
+};
 pub use interface::{
     InterfaceTips, exponential_growth_rate, interface_mode_amplitude, interface_tips,
     mode_projection,
