@@ -161,7 +161,8 @@ pub fn load(path: &Path) -> anyhow::Result<(Vec<Point>, Option<f64>)> {
 
 /// Writes `value` at the dotted `path` of a scenario document: `TABLE.FIELD` (for
 /// example `physics.density_solid`), `ARRAY.K.FIELD` for the K-th of an array of tables
-/// (`blocks.0.solid_fraction`), or a top-level `FIELD`.
+/// (`blocks.0.solid_fraction`), `TABLE.ARRAY.K.FIELD` for one inside a table
+/// (`sediment.classes.0.fraction`), or a top-level `FIELD`.
 fn set_field(
     doc: &mut toml_edit::DocumentMut,
     path: &str,
@@ -195,7 +196,23 @@ fn set_field(
                 .with_context(|| format!("no {array} {k}: the scenario has {n}"))?;
             t.insert(field, v);
         }
-        _ => bail!("a field path is FIELD, TABLE.FIELD or ARRAY.K.FIELD"),
+        [table, array, k, field] => {
+            let k: usize = k
+                .parse()
+                .with_context(|| format!("`{k}` is not an index of `{table}.{array}`"))?;
+            let tables = doc
+                .get_mut(table)
+                .and_then(|t| t.as_table_like_mut())
+                .and_then(|t| t.get_mut(array))
+                .and_then(|i| i.as_array_of_tables_mut())
+                .with_context(|| format!("the scenario has no [[{table}.{array}]]"))?;
+            let n = tables.len();
+            let t = tables
+                .get_mut(k)
+                .with_context(|| format!("no {table}.{array} {k}: the scenario has {n}"))?;
+            t.insert(field, v);
+        }
+        _ => bail!("a field path is FIELD, TABLE.FIELD, ARRAY.K.FIELD or TABLE.ARRAY.K.FIELD"),
     }
     Ok(())
 }

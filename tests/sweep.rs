@@ -278,3 +278,38 @@ fn a_sweep_varies_the_grain_size() {
         "{w:?}"
     );
 }
+
+/// A sweep over a grain class's share of the load (`sediment.classes.0.fraction`, a field
+/// of an array of tables inside a table): each point's class takes its share of the solids.
+#[test]
+fn a_sweep_varies_a_grain_classs_fraction() {
+    let dir = scratch("classes");
+    let file = dir.join("sweep.toml");
+    std::fs::write(
+        &file,
+        "scenario = \"dump-sand-and-silt\"\n[grid]\n\"sediment.classes.0.fraction\" = [0.25, 0.5]\n",
+    )
+    .unwrap();
+    let (points, _) = sediment_mps::sweep::load(&file).unwrap();
+    for (p, f) in points.iter().zip([0.25, 0.5]) {
+        let sc = sediment_mps::scenario::Scenario::from_toml(&p.text, "point").unwrap();
+        assert_eq!(sc.sediment.as_ref().unwrap().classes[0].fraction, f);
+        let parts = sc.setup().state.particles;
+        let solids = parts.count(sediment_mps::solver::Kind::Solid);
+        let silt = parts.grain_class.iter().filter(|&&c| c == 1).count();
+        assert_eq!(silt, (f * solids as f64).round() as usize);
+    }
+    // An index past the classes is an error naming the sweep file and the field.
+    std::fs::write(
+        &file,
+        "scenario = \"dump-sand-and-silt\"\n[grid]\n\"sediment.classes.3.fraction\" = [0.25]\n",
+    )
+    .unwrap();
+    let msg = format!("{:#}", sediment_mps::sweep::load(&file).unwrap_err());
+    assert!(
+        msg.contains("sweep.toml")
+            && msg.contains("sediment.classes.3.fraction")
+            && msg.contains("has 1"),
+        "{msg}"
+    );
+}
