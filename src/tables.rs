@@ -48,6 +48,33 @@ pub struct Claim {
 
 const FULL: &str = "captures/validation/validation.json";
 
+/// The text of the capture `rel` under `root`.
+fn read_text(root: &Path, rel: &str) -> Result<String> {
+    let path = root.join(rel);
+    std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// The capture `rel` under `root`, as JSON.
+fn read_json(root: &Path, rel: &str) -> Result<serde_json::Value> {
+    serde_json::from_str(&read_text(root, rel)?).with_context(|| format!("{rel}: not JSON"))
+}
+
+/// The number `v` of the capture `rel`, named `what` where it is missing.
+fn number(v: &serde_json::Value, rel: &str, what: &str) -> Result<f64> {
+    v.as_f64()
+        .with_context(|| format!("{rel}: no number {what}"))
+}
+
+/// µs per particle-step of the profile report `captures/performance/profile/NAME.json`.
+fn profile_us(root: &Path, name: &str) -> Result<f64> {
+    let rel = format!("captures/performance/profile/{name}.json");
+    number(
+        &read_json(root, &rel)?["us_per_particle_step"],
+        &rel,
+        "us_per_particle_step",
+    )
+}
+
 /// The committed full validation report.
 fn full(root: &Path) -> Result<Report> {
     read_report(&root.join(FULL))
@@ -97,9 +124,8 @@ pub const CLAIMS: &[Claim] = &[
         text: "{} s (`captures/summary.json`)",
         source: "captures/summary.json",
         value: |root| {
-            let text = std::fs::read_to_string(root.join("captures/summary.json"))?;
-            let s: serde_json::Value = serde_json::from_str(&text)?;
-            let wall = s["wall_seconds"].as_f64().context("no wall_seconds")?;
+            let rel = "captures/summary.json";
+            let wall = number(&read_json(root, rel)?["wall_seconds"], rel, "wall_seconds")?;
             Ok(vec![fixed(wall, 0)])
         },
     },
@@ -217,9 +243,7 @@ pub const CLAIMS: &[Claim] = &[
         text: "µs per particle-step by `profile`, {}, 2 threads",
         source: "captures/performance/profile/date.txt",
         value: |root| {
-            let path = root.join("captures/performance/profile/date.txt");
-            let date = std::fs::read_to_string(&path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            let date = read_text(root, "captures/performance/profile/date.txt")?;
             Ok(vec![date.trim().to_string()])
         },
     },
@@ -228,15 +252,7 @@ pub const CLAIMS: &[Claim] = &[
         text: "the paper's case {} µs per particle-step at 1 cm and {} at refine 2 and 4 ({}× the 1 cm cost), the dam break {} at 6.25 mm and {} at 3.125 mm, the million-particle still tank {}.",
         source: "captures/performance/profile/*.json",
         value: |root| {
-            let us = |name: &str| -> Result<f64> {
-                let path = root.join(format!("captures/performance/profile/{name}.json"));
-                let text = std::fs::read_to_string(&path)
-                    .with_context(|| format!("cannot read {}", path.display()))?;
-                let p: serde_json::Value = serde_json::from_str(&text)?;
-                p["us_per_particle_step"]
-                    .as_f64()
-                    .with_context(|| format!("{}: no us_per_particle_step", path.display()))
-            };
+            let us = |name: &str| profile_us(root, name);
             let fine = us("paper-refine-2")?.max(us("paper-refine-4")?);
             Ok(vec![
                 fixed(us("paper")?, 2),
@@ -253,19 +269,19 @@ pub const CLAIMS: &[Claim] = &[
         text: "At 1 s {} of the sand's and {} of the silt's solids are more than 2 cm above the bed (`captures/grain-classes/summary.json`).",
         source: "captures/grain-classes/summary.json",
         value: |root| {
-            let path = root.join("captures/grain-classes/summary.json");
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
-            let s: serde_json::Value = serde_json::from_str(&text)?;
+            let rel = "captures/grain-classes/summary.json";
+            let s = read_json(root, rel)?;
             let classes = s["engineering"]["suspended_by_class"]
                 .as_array()
-                .context("no engineering.suspended_by_class")?;
+                .with_context(|| format!("{rel}: no engineering.suspended_by_class"))?;
             classes
                 .iter()
                 .map(|c| {
-                    let f = c["suspended_mass_fraction"]
-                        .as_f64()
-                        .context("no suspended_mass_fraction")?;
+                    let f = number(
+                        &c["suspended_mass_fraction"],
+                        rel,
+                        "suspended_mass_fraction",
+                    )?;
                     Ok(format!("{:.0} %", 100.0 * f))
                 })
                 .collect()
@@ -296,9 +312,8 @@ pub const CLAIMS: &[Claim] = &[
 /// Between refine 2 and 4 with grains: the most turbid window and the surge's reach at
 /// 0.6 s on either side, their changes in percent (least and largest, whole percent).
 fn grains_convergence(root: &Path) -> Result<Vec<String>> {
-    let path = root.join("captures/convergence-grains/convergence.csv");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let rel = "captures/convergence-grains/convergence.csv";
+    let text = read_text(root, rel)?;
     let mut header = text.lines().next().unwrap_or_default().split(',');
     let col = header
         .position(|h| h == "percent_refine_4_vs_2")
@@ -312,11 +327,11 @@ fn grains_convergence(root: &Path) -> Result<Vec<String>> {
         let line = text
             .lines()
             .find(|l| l.split(',').next() == Some(q))
-            .with_context(|| format!("{}: no row {q}", path.display()))?;
+            .with_context(|| format!("{rel}: no row {q}"))?;
         let cell = line.split(',').nth(col).unwrap_or_default();
         let x: f64 = cell
             .parse()
-            .with_context(|| format!("{}: row {q}: {cell:?} is not a number", path.display()))?;
+            .with_context(|| format!("{rel}: row {q}: {cell:?} is not a number"))?;
         v.push(x.abs());
     }
     Ok(range(v, 0))
@@ -339,26 +354,21 @@ const PROFILES: &[(&str, &str)] = &[
 /// The cost by stage: µs per particle-step outside the PPE, in its setup and solve, and
 /// the whole step, from `profile --json` reports.
 fn profile_table(root: &Path) -> Result<String> {
-    let dir = root.join("captures/performance/profile");
     let mut s = String::from(
         "| case | particles | PPE (iterations per step) | outside the PPE | PPE setup + solve | step |\n|---|---|---|---|---|---|\n",
     );
     for (file, case) in PROFILES {
-        let path = dir.join(format!("{file}.json"));
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let p: serde_json::Value = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a profile report", path.display()))?;
-        let num = |v: &serde_json::Value, what: &str| {
-            v.as_f64()
-                .with_context(|| format!("{}: no number {what}", path.display()))
-        };
+        let rel = format!("captures/performance/profile/{file}.json");
+        let p = read_json(root, &rel)?;
+        let num = |v: &serde_json::Value, what: &str| number(v, &rel, what);
         let stage = |name: &str| -> Result<f64> {
-            let stages = p["stages"].as_array().context("no stages")?;
+            let stages = p["stages"]
+                .as_array()
+                .with_context(|| format!("{rel}: no stages"))?;
             let st = stages
                 .iter()
                 .find(|s| s["stage"] == name)
-                .with_context(|| format!("{}: no stage {name}", path.display()))?;
+                .with_context(|| format!("{rel}: no stage {name}"))?;
             num(&st["us_per_particle_step"], name)
         };
         let step = num(&p["us_per_particle_step"], "us_per_particle_step")?;
