@@ -33,23 +33,8 @@ pub trait Angular:
 {
 }
 
-impl<T> Angular for T where
-    T: Copy
-        + Debug
-        + Default
-        + PartialEq
-        + Send
-        + Sync
-        + 'static
-        + Add<Output = T>
-        + Sub<Output = T>
-        + Mul<f64, Output = T>
-        + Div<f64, Output = T>
-        + AddAssign
-        + Serialize
-        + DeserializeOwned
-{
-}
+impl Angular for f64 {}
+impl Angular for DVec3 {}
 
 /// A position or velocity in the solver's space.
 pub trait Vector:
