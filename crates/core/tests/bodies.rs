@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{builtin, run};
+use common::{assert_mentions, builtin, run};
 use glam::DVec2;
 use sediment_mps_core::checkpoint::{Checkpoint, CheckpointPlan};
 use sediment_mps_core::linear_heave::fit_two_modes;
@@ -249,16 +249,7 @@ fn bad_rotations_are_errors_naming_the_field() {
 
 /// The error for a broken copy of the gate scenario.
 fn error_of(text: &str) -> String {
-    match Scenario::from_toml(text, "bad-body.toml") {
-        Ok(_) => panic!("accepted:\n{text}"),
-        Err(e) => e.to_string(),
-    }
-}
-
-fn assert_mentions(msg: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(msg.contains(p), "{msg:?} does not mention {p:?}");
-    }
+    common::error_of(text, "bad-body.toml")
 }
 
 const MOTION: &str =

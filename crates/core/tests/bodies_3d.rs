@@ -2,6 +2,9 @@
 //! free rigid body's turn under a torque against Euler's equations, and the scenario's
 //! errors for the fields that only 3-D has.
 
+mod common;
+
+use common::assert_mentions;
 use glam::{DQuat, DVec3};
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::solver::Solver;
@@ -132,16 +135,7 @@ interval = 0.01
 }
 
 fn error_of(text: &str) -> String {
-    match Scenario::from_toml(text, "bad-3d.toml") {
-        Ok(_) => panic!("the scenario should be refused:\n{text}"),
-        Err(e) => e.to_string(),
-    }
-}
-
-fn assert_mentions(msg: &str, words: &[&str]) {
-    for w in words {
-        assert!(msg.contains(w), "{w:?} missing from: {msg}");
-    }
+    common::error_of(text, "bad-3d.toml")
 }
 
 /// The fields only 3-D has, and a rigid body's, are errors that name the file and field

@@ -186,11 +186,7 @@ fn two_grain_classes_settle_apart() {
 /// A grain class's errors name the file and the field.
 #[test]
 fn bad_grain_classes_are_errors_naming_the_field() {
-    let error_of =
-        |text: &str| match sediment_mps_core::scenario::Scenario::from_toml(text, "bad.toml") {
-            Ok(_) => panic!("refused:\n{text}"),
-            Err(e) => e.to_string(),
-        };
+    let error_of = |text: &str| common::error_of(text, "bad.toml");
     let with = |field: &str, from: &str, to: &str| two_classes().replace(from, to) + field;
     let msg = error_of(&with("", "fraction = 0.5", "fraction = 1.5"));
     assert!(

@@ -54,3 +54,18 @@ impl Lcg {
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// The error of a scenario text that must be refused, read as `file`.
+pub fn error_of(text: &str, file: &str) -> String {
+    match Scenario::from_toml(text, file) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// `msg` mentions every one of `parts`.
+pub fn assert_mentions(msg: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(msg.contains(p), "{msg:?} does not mention {p:?}");
+    }
+}
