@@ -159,6 +159,22 @@ pub fn load(path: &Path) -> anyhow::Result<(Vec<Point>, Option<f64>)> {
     Ok((points, sweep.until))
 }
 
+/// The `k`-th table of the array of tables `name` (`None`: the scenario has none).
+fn nth_table<'a>(
+    tables: Option<&'a mut toml_edit::ArrayOfTables>,
+    name: &str,
+    k: &str,
+) -> anyhow::Result<&'a mut toml_edit::Table> {
+    let index: usize = k
+        .parse()
+        .with_context(|| format!("`{k}` is not an index of `{name}`"))?;
+    let tables = tables.with_context(|| format!("the scenario has no [[{name}]]"))?;
+    let n = tables.len();
+    tables
+        .get_mut(index)
+        .with_context(|| format!("no {name} {index}: the scenario has {n}"))
+}
+
 /// Writes `value` at the dotted `path` of a scenario document: `TABLE.FIELD` (for
 /// example `physics.density_solid`), `ARRAY.K.FIELD` for the K-th of an array of tables
 /// (`blocks.0.solid_fraction`), `TABLE.ARRAY.K.FIELD` for one inside a table
@@ -183,34 +199,16 @@ fn set_field(
             t.insert(field, v);
         }
         [array, k, field] => {
-            let k: usize = k
-                .parse()
-                .with_context(|| format!("`{k}` is not an index of `{array}`"))?;
-            let tables = doc
-                .get_mut(array)
-                .and_then(|i| i.as_array_of_tables_mut())
-                .with_context(|| format!("the scenario has no [[{array}]]"))?;
-            let n = tables.len();
-            let t = tables
-                .get_mut(k)
-                .with_context(|| format!("no {array} {k}: the scenario has {n}"))?;
-            t.insert(field, v);
+            let tables = doc.get_mut(array).and_then(|i| i.as_array_of_tables_mut());
+            nth_table(tables, array, k)?.insert(field, v);
         }
         [table, array, k, field] => {
-            let k: usize = k
-                .parse()
-                .with_context(|| format!("`{k}` is not an index of `{table}.{array}`"))?;
             let tables = doc
                 .get_mut(table)
                 .and_then(|t| t.as_table_like_mut())
                 .and_then(|t| t.get_mut(array))
-                .and_then(|i| i.as_array_of_tables_mut())
-                .with_context(|| format!("the scenario has no [[{table}.{array}]]"))?;
-            let n = tables.len();
-            let t = tables
-                .get_mut(k)
-                .with_context(|| format!("no {table}.{array} {k}: the scenario has {n}"))?;
-            t.insert(field, v);
+                .and_then(|i| i.as_array_of_tables_mut());
+            nth_table(tables, &format!("{table}.{array}"), k)?.insert(field, v);
         }
         _ => bail!("a field path is FIELD, TABLE.FIELD, ARRAY.K.FIELD or TABLE.ARRAY.K.FIELD"),
     }
