@@ -192,7 +192,7 @@ struct EnsembleArgs {
 struct ValidateArgs {
     /// Run every case under this scheme alone (the case files' own scheme settings taken
     /// out): a preset of assets/schemes/ (gotoh-fredsoe-2000, quiet-4d0, quiet-calibrated,
-    /// constraint-projection).
+    /// constraint-projection, constraint-projection-hexagonal).
     #[arg(long, value_name = "NAME")]
     scheme: Option<String>,
     /// Set a scenario field in every case (after --scheme), e.g.

@@ -15,6 +15,82 @@ pub fn weight(r: f64, re: f64) -> f64 {
     }
 }
 
+/// How the particles are laid out at the start, and the lattice the reference constants
+/// are taken from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Packing {
+    /// The paper's square (cubic in 3-D) lattice of spacing d0.
+    #[default]
+    Square,
+    /// The triangular lattice (2-D): rows √3/2 a apart, every other one shifted by a/2,
+    /// with a = d0 √(2/√3) so that a particle stands for d0² as on the square lattice. A
+    /// pressure that pushes pairs apart buckles a square packing (its rows sit on the
+    /// crests of the rows under them) and leaves a triangular one stable
+    /// (docs/step-map.md).
+    Hexagonal,
+}
+
+impl Packing {
+    /// The distance between neighbouring sites.
+    pub fn spacing(self, d0: f64) -> f64 {
+        match self {
+            Packing::Square => d0,
+            Packing::Hexagonal => d0 * (2.0 / 3f64.sqrt()).sqrt(),
+        }
+    }
+
+    /// The site (i, j, k) of the lattice anchored at the origin: on the square lattice
+    /// the centre of the d0 cell (i, j, k); on the triangular one row j at (j + ½) √3/2 a,
+    /// its sites at (i + ¼ + ½ (j mod 2)) a, so that the sites next to a wall at x = 0 sit
+    /// a/4 and 3a/4 from it, alternately.
+    pub fn site(self, d0: f64, i: i64, j: i64, k: i64) -> [f64; 3] {
+        match self {
+            Packing::Square => [
+                (i as f64 + 0.5) * d0,
+                (j as f64 + 0.5) * d0,
+                (k as f64 + 0.5) * d0,
+            ],
+            Packing::Hexagonal => {
+                let a = self.spacing(d0);
+                [
+                    (i as f64 + 0.25 + 0.5 * j.rem_euclid(2) as f64) * a,
+                    (j as f64 + 0.5) * 0.75f64.sqrt() * a,
+                    0.0,
+                ]
+            }
+        }
+    }
+
+    /// The distances from a site to the other sites within `re` (and a ring more), in
+    /// `dim` dimensions (the triangular lattice is 2-D). The square lattice's as d0
+    /// √(i² + j² + k²), i outermost: the sums of its constants to the last bit as always.
+    pub fn neighbour_distances(self, dim: usize, d0: f64, re: f64) -> Vec<f64> {
+        let a = self.spacing(d0);
+        let reach = (re / a).ceil() as i64 + 1;
+        let depth = if dim == 3 { reach } else { 0 };
+        let origin = self.site(d0, 0, 0, 0);
+        let mut out = Vec::new();
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                for k in -depth..=depth {
+                    if i == 0 && j == 0 && k == 0 {
+                        continue;
+                    }
+                    out.push(match self {
+                        Packing::Square => d0 * ((i * i + j * j + k * k) as f64).sqrt(),
+                        Packing::Hexagonal => {
+                            let s = self.site(d0, i, j, k);
+                            ((s[0] - origin[0]).powi(2) + (s[1] - origin[1]).powi(2)).sqrt()
+                        }
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
 /// The reference values of one influence radius, taken from a particle at the centre of a
 /// perfect square lattice of spacing d0 (not from the actual initial layout).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,25 +112,20 @@ impl LatticeConstants {
     /// Sums over the points of the square (`dim` = 2) or cubic (3) lattice of spacing d0
     /// within `re` of the origin.
     pub fn lattice(dim: usize, d0: f64, re: f64) -> Self {
+        Self::of(Packing::Square, dim, d0, re)
+    }
+
+    /// Sums over the sites of `packing` within re of a site.
+    pub fn of(packing: Packing, dim: usize, d0: f64, re: f64) -> Self {
         assert!(
             dim == 2 || dim == 3,
             "a lattice in 2 or 3 dimensions, not {dim}"
         );
-        let reach = (re / d0).ceil() as i64 + 1;
-        let depth = if dim == 3 { reach } else { 0 };
         let (mut n0, mut w_r2) = (0.0, 0.0);
-        for i in -reach..=reach {
-            for j in -reach..=reach {
-                for k in -depth..=depth {
-                    if i == 0 && j == 0 && k == 0 {
-                        continue;
-                    }
-                    let r = d0 * ((i * i + j * j + k * k) as f64).sqrt();
-                    let w = weight(r, re);
-                    n0 += w;
-                    w_r2 += w * r * r;
-                }
-            }
+        for r in packing.neighbour_distances(dim, d0, re) {
+            let w = weight(r, re);
+            n0 += w;
+            w_r2 += w * r * r;
         }
         Self {
             re,
@@ -92,7 +163,12 @@ impl KernelSet {
     /// The constants in `dim` dimensions for the radii (in d0) of the number density,
     /// the gradient, the viscous term and the PPE, in that order.
     pub fn in_dimensions(dim: usize, d0: f64, re: [f64; 4]) -> Self {
-        let at = |re: f64| LatticeConstants::lattice(dim, d0, re * d0);
+        Self::of(Packing::Square, dim, d0, re)
+    }
+
+    /// [`KernelSet::in_dimensions`] on the lattice of `packing`.
+    pub fn of(packing: Packing, dim: usize, d0: f64, re: [f64; 4]) -> Self {
+        let at = |re: f64| LatticeConstants::of(packing, dim, d0, re * d0);
         Self {
             number_density: at(re[0]),
             gradient: at(re[1]),

@@ -1,6 +1,7 @@
 //! The solver's parameters and initial state, built from a checked scenario.
 
 use super::*;
+use crate::kernel::Packing;
 use crate::solver::{
     BodyMotion, BodySpec, BodyState, FreeMotion, Gate, Kind, NO_GATE, Params, Particles,
     Stabilization, State,
@@ -77,6 +78,8 @@ impl Scenario {
                 free_surface_pressure: self.stabilization.free_surface_pressure,
                 dynamic_stabilization: self.stabilization.dynamic_stabilization,
                 projection: self.stabilization.projection,
+                constraint_weight: self.stabilization.constraint_weight,
+                packing: self.stabilization.packing,
             },
             ppe_tolerance: self.ppe.tolerance,
             ppe_max_iterations: self.ppe.max_iterations,
@@ -134,6 +137,34 @@ impl Scenario {
     /// The block's z range in 3-D: as written, or the tank's whole breadth.
     pub fn z_range(&self, z: Option<[f64; 2]>) -> [f64; 2] {
         z.unwrap_or([0.0, self.tank.breadth.unwrap_or(0.0)])
+    }
+
+    /// The sites of the scenario's packing in the rectangle `x` × `y` (the box in 3-D):
+    /// the square lattice's from its lower corner, the triangular lattice's where its one
+    /// lattice, anchored at the origin, falls inside (x0 ≤ x < x1, y0 ≤ y < y1), so that
+    /// the blocks and walls that tile the tank continue one another's rows.
+    fn sites<V: Vector>(&self, x: [f64; 2], y: [f64; 2], z: [f64; 2]) -> Vec<V> {
+        let d0 = self.physics.d0;
+        match self.stabilization.packing {
+            Packing::Square => Self::lattice(d0, x, y, z),
+            Packing::Hexagonal => {
+                let packing = Packing::Hexagonal;
+                let a = packing.spacing(d0);
+                let dy = 0.75f64.sqrt() * a;
+                let rows = ((y[0] / dy - 0.5).floor() as i64 - 1)..=((y[1] / dy).ceil() as i64 + 1);
+                let mut out = Vec::new();
+                for j in rows {
+                    let cols = ((x[0] / a).floor() as i64 - 2)..=((x[1] / a).ceil() as i64 + 1);
+                    for i in cols {
+                        let s = packing.site(d0, i, j, 0);
+                        if s[0] >= x[0] && s[0] < x[1] && s[1] >= y[0] && s[1] < y[1] {
+                            out.push(V::from_axes(|k| s[k]));
+                        }
+                    }
+                }
+                out
+            }
+        }
     }
 
     /// Particles on the centres of the d0 cells of the rectangle `x` × `y` (the box
@@ -303,7 +334,7 @@ impl Scenario {
         let d0 = self.physics.d0;
         let mut parts = Particles::<V>::default();
         for b in &self.blocks {
-            let sites: Vec<V> = Self::lattice(d0, b.x, b.y, self.z_range(b.z));
+            let sites: Vec<V> = self.sites(b.x, b.y, self.z_range(b.z));
             let mut kinds = vec![
                 match b.phase {
                     BlockPhase::Solid => Kind::Solid,
@@ -352,12 +383,12 @@ impl Scenario {
             }
         }
         for (x, y, z) in self.tank_walls(V::DIM) {
-            for p in Self::lattice::<V>(d0, x, y, z) {
+            for p in self.sites::<V>(x, y, z) {
                 parts.push(p, Kind::Wall, NO_GATE);
             }
         }
         for wb in &self.walls {
-            for p in Self::lattice::<V>(d0, wb.x, wb.y, self.z_range(wb.z)) {
+            for p in self.sites::<V>(wb.x, wb.y, self.z_range(wb.z)) {
                 parts.push(p, Kind::Wall, NO_GATE);
             }
         }
@@ -365,14 +396,14 @@ impl Scenario {
         // `[[bodies]]` in the solver's list).
         let gates = Vec::new();
         for (g, gb) in self.gates.iter().enumerate() {
-            for p in Self::lattice::<V>(d0, gb.x, gb.y, self.z_range(gb.z)) {
+            for p in self.sites::<V>(gb.x, gb.y, self.z_range(gb.z)) {
                 parts.push(p, Kind::Wall, NO_GATE);
                 *parts.body.last_mut().unwrap() = (self.bodies.len() + g) as u32;
             }
         }
         for (k, body) in self.bodies.iter().enumerate() {
             for b in &body.blocks {
-                for p in Self::lattice::<V>(d0, b.x, b.y, self.z_range(b.z)) {
+                for p in self.sites::<V>(b.x, b.y, self.z_range(b.z)) {
                     parts.push(p, Kind::Wall, NO_GATE);
                     *parts.body.last_mut().unwrap() = k as u32;
                 }
@@ -380,7 +411,7 @@ impl Scenario {
         }
         if !self.bodies.is_empty() || !self.gates.is_empty() {
             let per = self.params_in::<V>().periodicity();
-            crate::solver::bodies::exposed_faces(&mut parts, d0, per);
+            crate::solver::bodies::exposed_faces(&mut parts, d0, per, self.stabilization.packing);
         }
         (parts, gates)
     }

@@ -391,6 +391,8 @@ pub struct StabilizationSpec {
     pub dynamic_stabilization: f64,
     pub space_potential_particles: bool,
     pub projection: Projection,
+    pub constraint_weight: crate::solver::ConstraintWeight,
+    pub packing: crate::kernel::Packing,
 }
 
 impl StabilizationSpec {
@@ -424,6 +426,8 @@ impl Default for StabilizationSpec {
             dynamic_stabilization: 0.0,
             space_potential_particles: false,
             projection: Projection::Poisson,
+            constraint_weight: crate::solver::ConstraintWeight::Paper,
+            packing: crate::kernel::Packing::Square,
         }
     }
 }

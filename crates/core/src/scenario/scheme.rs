@@ -44,6 +44,11 @@ pub const SCHEMES: &[Scheme] = &[
         summary: "the number-density constraint solved consistently: p ≥ 0 multipliers, antisymmetric pair forces, 2.1 d0",
         settings: include_str!("../../../../assets/schemes/constraint-projection.toml"),
     },
+    Scheme {
+        name: "constraint-projection-hexagonal",
+        summary: "the constraint projection on a triangular packing with the weight (1 − r/re)⁶: a step that amplifies nothing; 2-D, no bodies",
+        settings: include_str!("../../../../assets/schemes/constraint-projection-hexagonal.toml"),
+    },
 ];
 
 /// The scheme called `name`.

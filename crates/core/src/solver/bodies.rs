@@ -630,8 +630,21 @@ pub(super) fn finish_step<V: Vector>(
 /// that direction's unit vector, summed. Zero inside a body. Computed once from the rest
 /// places. Along a periodic z (`per`) the lattice closes on itself: a body's particles at
 /// either end of the period are neighbours across it.
-pub fn exposed_faces<V: Vector>(parts: &mut Particles<V>, d0: f64, per: Periodicity) {
+///
+/// On the triangular packing the faces are those of the particle's hexagonal cell, one
+/// towards each of its six neighbours, a/√3 long (a the sites' spacing): each missing
+/// neighbour's unit vector enters scaled by a/(√3 d0), so that the pressure force
+/// −p e d0 of [`pressure_forces`] is −p e a/√3 per face.
+pub fn exposed_faces<V: Vector>(
+    parts: &mut Particles<V>,
+    d0: f64,
+    per: Periodicity,
+    packing: crate::kernel::Packing,
+) {
     use std::collections::HashSet;
+    if packing == crate::kernel::Packing::Hexagonal {
+        return hexagonal_faces(parts, d0);
+    }
     // The period in lattice cells (the scenario makes it a whole number of d0).
     let z_cells = per.period_z().map(|l| (l / d0).round() as i64);
     let key = |x: V| -> [i64; 3] {
@@ -674,6 +687,54 @@ pub fn exposed_faces<V: Vector>(parts: &mut Particles<V>, d0: f64, per: Periodic
             }
         }
         parts.face[i] = n;
+    }
+}
+
+/// [`exposed_faces`] on the triangular packing (2-D): the sites' indices (i, j) read back
+/// from the rest places by [`crate::kernel::Packing::site`]'s layout.
+fn hexagonal_faces<V: Vector>(parts: &mut Particles<V>, d0: f64) {
+    use std::collections::HashSet;
+    let packing = crate::kernel::Packing::Hexagonal;
+    let a = packing.spacing(d0);
+    let dy = 0.75f64.sqrt() * a;
+    let index = |x: V| -> (i64, i64) {
+        let j = (x.y() / dy - 0.5).round() as i64;
+        let i = (x.x() / a - 0.25 - 0.5 * j.rem_euclid(2) as f64).round() as i64;
+        (i, j)
+    };
+    let occupied: HashSet<(u32, (i64, i64))> = (0..parts.len())
+        .filter(|&i| parts.body[i] != NO_BODY)
+        .map(|i| (parts.body[i], index(parts.rest[i])))
+        .collect();
+    let scale = a / (3f64.sqrt() * d0);
+    for m in 0..parts.len() {
+        let b = parts.body[m];
+        if b == NO_BODY || parts.kind[m] != Kind::Wall {
+            continue;
+        }
+        let (i, j) = index(parts.rest[m]);
+        // The row above and below is shifted by +a/2 from an even row, −a/2 from an odd one.
+        let shift = j.rem_euclid(2);
+        let neighbours = [
+            ((i + 1, j), 0.0f64),
+            ((i + shift, j + 1), 60.0),
+            ((i + shift - 1, j + 1), 120.0),
+            ((i - 1, j), 180.0),
+            ((i + shift - 1, j - 1), 240.0),
+            ((i + shift, j - 1), 300.0),
+        ];
+        let mut n = V::ZERO;
+        for (site, angle) in neighbours {
+            if !occupied.contains(&(b, site)) {
+                let t = angle.to_radians();
+                n += V::from_axes(|k| match k {
+                    0 => t.cos() * scale,
+                    1 => t.sin() * scale,
+                    _ => 0.0,
+                });
+            }
+        }
+        parts.face[m] = n;
     }
 }
 

@@ -30,8 +30,9 @@
 //! own pressure, p_i |w'| ê per wall neighbour; a wall particle's pressure, for sensors
 //! and bodies, is read from the fluid's (see `wall_pressures`).
 
-use super::{Kind, NONE, Particles, PpeSystem, Predicted, StepContext};
+use super::{ConstraintWeight, Kind, NONE, Particles, PpeSystem, Predicted, StepContext};
 use crate::geometry::NeighborList;
+use crate::kernel::Packing;
 use crate::kernel::{LatticeConstants, weight};
 use crate::linalg::{PcgError, PcgReport, PcgSettings, Preconditioner, solve_pcg_phases, spmv};
 use crate::pipeline::{Stage, StageTimers};
@@ -53,6 +54,60 @@ const ADD_TOLERANCE: f64 = 1e-5;
 
 /// Rounds of the active set; the last round's negative pressures are set to zero.
 const MAX_ROUNDS: usize = 40;
+
+/// w(r) and |w'(r)| of the constraint's weight.
+#[inline]
+fn weight_and_slope(cw: ConstraintWeight, r: f64, re: f64) -> (f64, f64) {
+    match cw {
+        ConstraintWeight::Paper => (weight(r, re), slope(r, re)),
+        ConstraintWeight::Power6 => {
+            if r >= re {
+                (0.0, 0.0)
+            } else {
+                let s = 1.0 - r / re;
+                let s5 = s.powi(5);
+                (s5 * s, 6.0 * s5 / re)
+            }
+        }
+    }
+}
+
+/// The constraint's reference number density n0 and its normalisation C: the sums of its
+/// weight over the packing's lattice within re.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Reference {
+    pub n0: f64,
+    pub c: f64,
+}
+
+impl Reference {
+    pub(super) fn new(
+        cw: ConstraintWeight,
+        packing: Packing,
+        dim: usize,
+        lattice: &LatticeConstants,
+        d0: f64,
+    ) -> Self {
+        if cw == ConstraintWeight::Paper && packing == Packing::Square {
+            // The number density's own n0 and the C the scheme has always had.
+            return Self {
+                n0: lattice.n0,
+                c: normalisation(dim, lattice, d0),
+            };
+        }
+        let re = lattice.re;
+        let (mut n0, mut c) = (0.0, 0.0);
+        for r in packing.neighbour_distances(dim, d0, re) {
+            let (w, s) = weight_and_slope(cw, r, re);
+            n0 += w;
+            c += s * r;
+        }
+        Self {
+            n0,
+            c: c / dim as f64,
+        }
+    }
+}
 
 /// |w'(r)| of the weight (18), with the weight's own clamp at r = re/100.
 #[inline]
@@ -109,6 +164,7 @@ fn pairs<V: Vector>(
     pos: &[V],
     per: Periodicity,
     re: f64,
+    cw: ConstraintWeight,
 ) -> Vec<Pair<V>> {
     nb.of(i)
         .iter()
@@ -116,11 +172,14 @@ fn pairs<V: Vector>(
             let j = j as usize;
             let rij = per.delta(pos[j], pos[i]);
             let r = rij.length();
-            (r < re && j != i).then(|| Pair {
-                j,
-                g: rij * (slope(r, re) / r.max(1e-12)),
-                w: weight(r, re),
-                r,
+            (r < re && j != i).then(|| {
+                let (w, s) = weight_and_slope(cw, r, re);
+                Pair {
+                    j,
+                    g: rij * (s / r.max(1e-12)),
+                    w,
+                    r,
+                }
             })
         })
         .collect()
@@ -146,7 +205,9 @@ pub(super) fn project<V: Vector>(
         per,
     } = cx;
     let lattice = &k.number_density;
-    let (re, n0) = (lattice.re, lattice.n0);
+    let cw = p.stabilization.constraint_weight;
+    let reference = Reference::new(cw, p.stabilization.packing, V::DIM, lattice, p.d0);
+    let (re, n0) = (lattice.re, reference.n0);
     let pos = &star.pos;
     let n = parts.len();
 
@@ -156,7 +217,7 @@ pub(super) fn project<V: Vector>(
     let kind = &parts.kind;
     let pair_lists: Vec<Vec<Pair<V>>> = (0..n)
         .into_par_iter()
-        .map(|i| pairs(i, nb, pos, per, re))
+        .map(|i| pairs(i, nb, pos, per, re, cw))
         .collect();
 
     // The rows: the fluid particles. (Walls get no row: with one, the x-uniform pressures
@@ -191,7 +252,7 @@ pub(super) fn project<V: Vector>(
     let unknown = &ppe.unknown;
     let jac = constraint_rows(&rows, &pair_lists, &self_grad, kind, &walls);
     let cols = columns(&jac, n);
-    let c = normalisation(V::DIM, lattice, p.d0);
+    let c = reference.c;
     let scale = dt * dt / (c * n0);
     let matrix = assemble(&jac, &cols, &inv_rho, scale);
     // The walls' known part p_w⁰ = Σ_k a_wk ρ_k g·(r_w − r_k) and the push δr⁰ it gives the
@@ -210,7 +271,17 @@ pub(super) fn project<V: Vector>(
         })
         .collect();
     // b_k = (c_k + J_k·δr⁰) / n0, c_k = (n_k − n0) + Σ_w a_wk (n_w − n0).
-    let nd = &parts.number_density;
+    // n* of the constraint's weight: the paper's is the number density (19) itself.
+    let own: Vec<f64>;
+    let nd = if cw == ConstraintWeight::Paper {
+        &parts.number_density
+    } else {
+        own = pair_lists
+            .par_iter()
+            .map(|l| l.iter().map(|q| q.w).sum())
+            .collect();
+        &own
+    };
     ppe.rhs.clear();
     ppe.rhs
         .par_extend(rows.par_iter().zip(&jac).map(|(&k, row)| {
@@ -661,7 +732,7 @@ mod tests {
         let n = pos.len();
         let nb = crate::geometry::reference_search(&pos, re);
         let pair_lists: Vec<_> = (0..n)
-            .map(|i| pairs(i, &nb, &pos, Periodicity::NONE, re))
+            .map(|i| pairs(i, &nb, &pos, Periodicity::NONE, re, ConstraintWeight::Paper))
             .collect();
         let self_grad: Vec<glam::DVec2> = pair_lists
             .iter()

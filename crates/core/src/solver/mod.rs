@@ -277,6 +277,28 @@ pub struct Stabilization {
     /// How the pressure keeps the number density at n0; see [`Projection`].
     #[serde(default)]
     pub projection: Projection,
+    /// The weight of the number-density constraint (the constraint projection only).
+    #[serde(default)]
+    pub constraint_weight: ConstraintWeight,
+    /// The lattice the particles start on and the reference constants are taken from.
+    #[serde(default)]
+    pub packing: crate::kernel::Packing,
+}
+
+/// The weight w(r) in the number density of the constraint projection's n_k ≤ n0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConstraintWeight {
+    /// The paper's weight (18), re/r − 1.
+    #[default]
+    Paper,
+    /// (1 − r/re)⁶: its radial stiffness −w''r/w' = 5 (r/re)/(1 − r/re) exceeds 3 at
+    /// the triangular lattice's first neighbours (r/re = 0.51 at 2.1 d0), where the paper's
+    /// is 2. Below 3 the pair force's turn, as a particle moves along the row under it,
+    /// outweighs its change in length, and a particle resting in a hollow of that row
+    /// rolls out of it (docs/step-map.md).
+    #[serde(rename = "power-6")]
+    Power6,
 }
 
 /// How a step's pressure is found and applied.
@@ -752,7 +774,8 @@ pub struct Solver<V: Vector = DVec2> {
 
 impl<V: Vector> Solver<V> {
     pub fn new(params: Params<V>) -> Self {
-        let kernels = KernelSet::in_dimensions(
+        let kernels = KernelSet::of(
+            params.stabilization.packing,
             V::DIM,
             params.d0,
             [

@@ -285,6 +285,31 @@ impl Scenario {
         if self.ppe.max_iterations == 0 {
             return Err(bad("ppe.max_iterations", "must be at least 1".into()));
         }
+        if st.constraint_weight != crate::solver::ConstraintWeight::Paper
+            && st.projection != Projection::NumberDensityConstraint
+        {
+            return Err(bad(
+                "stabilization.constraint_weight",
+                "is the weight of projection = \"number-density-constraint\" only; remove it or choose that projection".into(),
+            ));
+        }
+        if st.packing == crate::kernel::Packing::Hexagonal {
+            if self.dimensions != 2 {
+                return Err(bad(
+                    "stabilization.packing",
+                    format!(
+                        "\"hexagonal\" is the triangular lattice of 2-D runs; this scenario is {}-D (use \"square\")",
+                        self.dimensions
+                    ),
+                ));
+            }
+            if !self.bodies.is_empty() && st.wall_pressure == WallPressure::Extrapolated {
+                return Err(bad(
+                    "stabilization.packing",
+                    "\"hexagonal\" with bodies needs wall_pressure = \"solved\": the extrapolated wall pressure carries its field to the faces along the square lattice's axes".into(),
+                ));
+            }
+        }
         Self::positive(file, "limits.max_speed", self.limits.max_speed)
     }
 }

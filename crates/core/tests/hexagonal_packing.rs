@@ -1,0 +1,220 @@
+//! The triangular packing (`stabilization.packing = "hexagonal"`) and the scheme that uses
+//! it, `constraint-projection-hexagonal`: the sites' area, one lattice through blocks and
+//! walls, its n0 against a particle's own sum, the bodies' faces, the settings' errors, and
+//! the step map's target (no growing mode at rest) with the square packing's growth
+//! beside it.
+
+mod common;
+
+use common::error_of;
+use sediment_mps_core::kernel::{LatticeConstants, Packing, weight};
+use sediment_mps_core::scenario::Scenario;
+use sediment_mps_core::simulation::Simulation;
+use sediment_mps_core::solver::Kind;
+use sediment_mps_core::step_map;
+
+/// A tank 16 cm wide with water `depth` deep at d0 = 1 cm, under `stabilization`.
+fn column(depth: f64, stabilization: &str) -> String {
+    format!(
+        r#"
+name = "column"
+[physics]
+d0 = 0.01
+[time]
+end = 1.0
+[tank]
+width = 0.16
+height = 0.20
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.16]
+y = [0.0, {depth}]
+[stabilization]
+{stabilization}
+[ppe]
+tolerance = 1e-12
+preconditioner = "envelope-cholesky"
+"#
+    )
+}
+
+const HEXAGONAL: &str = "scheme = \"constraint-projection-hexagonal\"";
+
+/// Each site of the triangular packing stands for d0², as on the square lattice: a block
+/// of area A holds A/d0² particles to within the sites its edges cut (one row and one
+/// column's worth, (W/a + H/(√3/2 a))).
+#[test]
+fn a_triangular_site_stands_for_d0_squared() {
+    let s = Scenario::from_toml(&column(0.10, HEXAGONAL), "column").unwrap();
+    let parts = s.setup().state.particles;
+    let n = parts.fluid_count() as f64;
+    let d0 = 0.01;
+    let a = Packing::Hexagonal.spacing(d0);
+    let (w, h) = (0.16, 0.10);
+    let edges = w / a + h / (0.75f64.sqrt() * a);
+    let expected = w * h / (d0 * d0);
+    eprintln!("{n} particles against {expected} (edges {edges:.1})");
+    assert!((n - expected).abs() <= edges, "{n} against {expected}");
+    assert!(
+        ((0.75f64.sqrt() * a * a) - d0 * d0).abs() < 1e-15,
+        "the cell of the triangular lattice is d0²"
+    );
+}
+
+/// The water and the walls are one lattice: no pair of particles is closer than the
+/// sites' spacing a (the blocks' seams included), and a particle with its whole
+/// neighbourhood on the lattice has the number density the reference constants sum, by
+/// the O(N²) sum of the weight over the built particles.
+#[test]
+fn blocks_and_walls_continue_one_triangular_lattice_with_its_n0() {
+    let d0 = 0.01;
+    let re = 2.1 * d0;
+    let s = Scenario::from_toml(&column(0.10, HEXAGONAL), "column").unwrap();
+    let parts = s.setup().state.particles;
+    let a = Packing::Hexagonal.spacing(d0);
+    let pos = &parts.pos;
+    let mut closest = f64::INFINITY;
+    for i in 0..pos.len() {
+        for j in 0..i {
+            closest = closest.min((pos[i] - pos[j]).length());
+        }
+    }
+    assert!(
+        (closest - a).abs() < 1e-12,
+        "closest pair {closest} against a = {a}"
+    );
+    let n0 = LatticeConstants::of(Packing::Hexagonal, 2, d0, re).n0;
+    let square = LatticeConstants::square_lattice(d0, re).n0;
+    let mut checked = 0;
+    for (i, p) in pos.iter().enumerate() {
+        // Deep enough in the water, or in the bed's top rows (four layers deep), to have
+        // all of re filled.
+        let inside = p.x > 0.03 && p.x < 0.13 && p.y > -0.015 && p.y < 0.10 - 0.03;
+        if !inside {
+            continue;
+        }
+        let n: f64 = (0..pos.len())
+            .filter(|&j| j != i)
+            .map(|j| weight((pos[j] - *p).length(), re))
+            .sum();
+        assert!(
+            (n - n0).abs() < 1e-9 * n0,
+            "particle {i} at {p:?} ({:?}): n = {n}, n0 = {n0}",
+            parts.kind[i]
+        );
+        checked += 1;
+    }
+    assert!(checked > 80, "{checked} particles checked");
+    // Another lattice, another n0 (the packing's is not the square lattice's).
+    assert!((n0 - square).abs() > 1e-3 * square, "{n0} against {square}");
+}
+
+/// A body's faces on the triangular packing close on themselves (a uniform pressure gives
+/// no force) and its bottom's add up to its width (a hydrostatic pressure's lift), to
+/// within half a spacing at either end.
+#[test]
+fn a_bodys_faces_on_the_triangular_packing_close_and_span_its_width() {
+    let text = column(0.10, HEXAGONAL)
+        + r#"
+[[gates]]
+x = [0.04, 0.12]
+y = [0.12, 0.16]
+open_at = 0.5
+"#;
+    let s = Scenario::from_toml(&text, "gate").unwrap();
+    let parts = s.setup().state.particles;
+    let d0 = 0.01;
+    let (mut total, mut bottom) = (glam::DVec2::ZERO, 0.0);
+    let mut count = 0;
+    for i in 0..parts.len() {
+        if parts.body[i] == 0 {
+            count += 1;
+            let f = parts.face[i] * d0;
+            total += f;
+            if f.y < 0.0 {
+                bottom -= f.y;
+            }
+        }
+    }
+    assert!(count > 20, "{count} gate particles");
+    assert!(total.length() < 1e-12, "the faces sum to {total:?}");
+    let a = Packing::Hexagonal.spacing(d0);
+    assert!(
+        (bottom - 0.08).abs() <= a,
+        "the bottom faces span {bottom} m against 0.08"
+    );
+}
+
+#[test]
+fn the_packing_and_the_constraint_weight_are_refused_where_they_do_not_apply() {
+    let three_d = r#"
+name = "box"
+dimensions = 3
+[physics]
+d0 = 0.02
+[time]
+end = 0.1
+[tank]
+width = 0.2
+height = 0.2
+breadth = 0.2
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.2]
+y = [0.0, 0.1]
+[stabilization]
+packing = "hexagonal"
+"#;
+    let e = error_of(three_d, "box.toml");
+    assert!(
+        e.contains("box.toml") && e.contains("stabilization.packing") && e.contains("3-D"),
+        "{e}"
+    );
+    let poisson = column(0.10, "constraint_weight = \"power-6\"");
+    let e = error_of(&poisson, "column.toml");
+    assert!(
+        e.contains("stabilization.constraint_weight") && e.contains("number-density-constraint"),
+        "{e}"
+    );
+    let unknown = column(0.10, "packing = \"cubic\"");
+    let e = error_of(&unknown, "column.toml");
+    assert!(e.contains("packing") && e.contains("hexagonal"), "{e}");
+}
+
+/// The largest |μ| of the step map of a 16 × 5 cm column at rest after 50 steps
+/// (`step_map::jacobian`, as `examples/step_map_spectrum.rs`).
+fn largest_growth(stabilization: &str) -> f64 {
+    let scenario = Scenario::from_toml(&column(0.05, stabilization), "column").unwrap();
+    let d0 = scenario.physics.d0;
+    let mut sim = Simulation::new(scenario.setup());
+    let mut dt = 0.0;
+    for _ in 0..50 {
+        dt = sim.solver.step(&mut sim.state).expect("settling").dt;
+    }
+    let base = sim.state.clone();
+    assert!(base.particles.kind.iter().any(|&k| k == Kind::Liquid));
+    let jac = step_map::jacobian(&mut sim.solver, &base, d0, dt, 1e-6)
+        .expect("the linearisation's steps");
+    jac.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The target of a step that amplifies nothing at rest: the largest |μ| at most 1 + 1e-4,
+/// no mode growing by more than 1e-4 per step (measured 0.99986 on the 16 × 10 cm column,
+/// docs/step-map.md). The same weight on the
+/// square packing grows, by at least 2 % per step (measured 1.053 here, 1.080 on the 16 × 10 cm
+/// column, docs/step-map.md): the packing, not the weight alone, removes the growth.
+#[test]
+fn the_step_map_of_the_hexagonal_constraint_projection_amplifies_nothing() {
+    let hexagonal = largest_growth(HEXAGONAL);
+    let square =
+        largest_growth("scheme = \"constraint-projection\"\nconstraint_weight = \"power-6\"");
+    eprintln!("largest |μ|: hexagonal {hexagonal:.6}, square {square:.6}");
+    assert!(
+        hexagonal <= 1.0 + 1e-4,
+        "hexagonal: largest |μ| = {hexagonal}"
+    );
+    assert!(square >= 1.02, "square: largest |μ| = {square}");
+}
