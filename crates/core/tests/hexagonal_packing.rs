@@ -176,6 +176,21 @@ packing = "hexagonal"
         e.contains("stabilization.constraint_weight") && e.contains("number-density-constraint"),
         "{e}"
     );
+    let steep = column(
+        0.10,
+        "scheme = \"constraint-projection\"\nconstraint_weight = \"power-20\"",
+    );
+    let e = error_of(&steep, "column.toml");
+    assert!(
+        e.contains("column.toml") && e.contains("constraint_weight") && e.contains("power-N"),
+        "{e}"
+    );
+    let fast = column(0.10, "pressure_courant = 2.0");
+    let e = error_of(&fast, "column.toml");
+    assert!(
+        e.contains("stabilization.pressure_courant") && e.contains("[0, 1]"),
+        "{e}"
+    );
     let unknown = column(0.10, "packing = \"cubic\"");
     let e = error_of(&unknown, "column.toml");
     assert!(e.contains("packing") && e.contains("hexagonal"), "{e}");
@@ -217,4 +232,31 @@ fn the_step_map_of_the_hexagonal_constraint_projection_amplifies_nothing() {
         "hexagonal: largest |μ| = {hexagonal}"
     );
     assert!(square >= 1.02, "square: largest |μ| = {square}");
+}
+
+/// `pressure_courant` limits each step to α_p d0 √(ρ_min / p_max), p_max the largest fluid
+/// pressure the last step left: on a column 20 cm deep at d0 = 5 mm (ρ g h ≈ 1 960 Pa at
+/// the bed) that is 0.71 ms, under the 1 ms cap, and each step takes exactly it.
+#[test]
+fn the_pressure_courant_number_limits_the_step() {
+    let text = column(0.20, HEXAGONAL).replace("d0 = 0.01", "d0 = 0.005");
+    let scenario = Scenario::from_toml(&text, "column").unwrap();
+    let mut sim = Simulation::new(scenario.setup());
+    let n_fluid = sim.state.particles.fluid_count();
+    let alpha = sim.solver.params.stabilization.pressure_courant;
+    assert_eq!(alpha, 0.2, "the scheme's α_p");
+    for step in 0..20 {
+        let p_max = sim.state.particles.pressure[..n_fluid]
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        let dt = sim.solver.step(&mut sim.state).expect("a still column").dt;
+        if step >= 5 {
+            let limit = alpha * 0.005 * (1000.0 / p_max).sqrt();
+            assert!(limit < 1e-3 && limit > 6e-4, "step {step}: limit {limit}");
+            assert!(
+                (dt - limit).abs() < 1e-15,
+                "step {step}: Δt {dt} against {limit}"
+            );
+        }
+    }
 }

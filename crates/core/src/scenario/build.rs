@@ -80,6 +80,7 @@ impl Scenario {
                 projection: self.stabilization.projection,
                 constraint_weight: self.stabilization.constraint_weight,
                 packing: self.stabilization.packing,
+                pressure_courant: self.stabilization.pressure_courant,
             },
             ppe_tolerance: self.ppe.tolerance,
             ppe_max_iterations: self.ppe.max_iterations,

@@ -393,6 +393,7 @@ pub struct StabilizationSpec {
     pub projection: Projection,
     pub constraint_weight: crate::solver::ConstraintWeight,
     pub packing: crate::kernel::Packing,
+    pub pressure_courant: f64,
 }
 
 impl StabilizationSpec {
@@ -428,6 +429,7 @@ impl Default for StabilizationSpec {
             projection: Projection::Poisson,
             constraint_weight: crate::solver::ConstraintWeight::Paper,
             packing: crate::kernel::Packing::Square,
+            pressure_courant: 0.0,
         }
     }
 }

@@ -60,13 +60,13 @@ const MAX_ROUNDS: usize = 40;
 fn weight_and_slope(cw: ConstraintWeight, r: f64, re: f64) -> (f64, f64) {
     match cw {
         ConstraintWeight::Paper => (weight(r, re), slope(r, re)),
-        ConstraintWeight::Power6 => {
+        ConstraintWeight::Power(n) => {
             if r >= re {
                 (0.0, 0.0)
             } else {
                 let s = 1.0 - r / re;
-                let s5 = s.powi(5);
-                (s5 * s, 6.0 * s5 / re)
+                let below = s.powi(n as i32 - 1);
+                (below * s, n as f64 * below / re)
             }
         }
     }

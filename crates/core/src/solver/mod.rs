@@ -283,22 +283,52 @@ pub struct Stabilization {
     /// The lattice the particles start on and the reference constants are taken from.
     #[serde(default)]
     pub packing: crate::kernel::Packing,
+    /// α_p of a second time-step limit, Δt ≤ α_p d0 √(ρ_min / p_max) with p_max the
+    /// largest fluid pressure of the last step; 0 = off. The pressure's geometric
+    /// stiffness on the pair forces is applied explicitly, and its oscillation at
+    /// ω ∝ √(p/ρ)/d0 is stable only while ω Δt stays below a bound (docs/step-map.md).
+    #[serde(default)]
+    pub pressure_courant: f64,
 }
 
-/// The weight w(r) in the number density of the constraint projection's n_k ≤ n0.
+/// The weight w(r) in the number density of the constraint projection's n_k ≤ n0, written
+/// `"paper"` or `"power-N"`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
+#[serde(try_from = "String", into = "String")]
 pub enum ConstraintWeight {
     /// The paper's weight (18), re/r − 1.
     #[default]
     Paper,
-    /// (1 − r/re)⁶: its radial stiffness −w''r/w' = 5 (r/re)/(1 − r/re) exceeds 3 at
-    /// the triangular lattice's first neighbours (r/re = 0.51 at 2.1 d0), where the paper's
-    /// is 2. Below 3 the pair force's turn, as a particle moves along the row under it,
-    /// outweighs its change in length, and a particle resting in a hollow of that row
-    /// rolls out of it (docs/step-map.md).
-    #[serde(rename = "power-6")]
-    Power6,
+    /// (1 − r/re)^N, N from 2 to 12. Its radial stiffness −w''r/w' = (N − 1)(r/re)/(1 −
+    /// r/re) is 5.2 for N = 6 at the triangular lattice's first neighbours (r/re = 0.51 at
+    /// 2.1 d0), where the paper's weight has 2. Below 3 the pair force's turn, as a
+    /// particle moves along the row under it, outweighs its change in length, and a
+    /// particle resting in a hollow of that row rolls out of it (docs/step-map.md).
+    Power(u8),
+}
+
+impl TryFrom<String> for ConstraintWeight {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        if s == "paper" {
+            return Ok(Self::Paper);
+        }
+        match s.strip_prefix("power-").map(str::parse::<u8>) {
+            Some(Ok(n)) if (2..=12).contains(&n) => Ok(Self::Power(n)),
+            _ => Err(format!(
+                "unknown constraint weight `{s}`: expected \"paper\" or \"power-N\" with N from 2 to 12"
+            )),
+        }
+    }
+}
+
+impl From<ConstraintWeight> for String {
+    fn from(w: ConstraintWeight) -> String {
+        match w {
+            ConstraintWeight::Paper => "paper".into(),
+            ConstraintWeight::Power(n) => format!("power-{n}"),
+        }
+    }
 }
 
 /// How a step's pressure is found and applied.
@@ -865,7 +895,16 @@ impl<V: Vector> Solver<V> {
                 limit: p.max_speed,
             });
         }
-        let dt = self.time_step(v_max);
+        let mut dt = self.time_step(v_max);
+        if p.stabilization.pressure_courant > 0.0 {
+            let p_max = state.particles.pressure[..n_fluid]
+                .iter()
+                .fold(0.0, |a: f64, &b| a.max(b));
+            if p_max > 0.0 {
+                let rho = p.density_liquid.min(p.density_solid);
+                dt = dt.min(p.stabilization.pressure_courant * p.d0 * (rho / p_max).sqrt());
+            }
+        }
         if dt < p.min_dt {
             return Err(SolverError::StepTooSmall {
                 step,

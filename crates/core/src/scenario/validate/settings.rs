@@ -293,6 +293,12 @@ impl Scenario {
                 "is the weight of projection = \"number-density-constraint\" only; remove it or choose that projection".into(),
             ));
         }
+        if !(st.pressure_courant.is_finite() && (0.0..=1.0).contains(&st.pressure_courant)) {
+            return Err(bad(
+                "stabilization.pressure_courant",
+                format!("must lie in [0, 1] (0 = off), got {}", st.pressure_courant),
+            ));
+        }
         if st.packing == crate::kernel::Packing::Hexagonal {
             if self.dimensions != 2 {
                 return Err(bad(
