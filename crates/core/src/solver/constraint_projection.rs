@@ -254,7 +254,13 @@ pub(super) fn project<V: Vector>(
     let cols = columns(&jac, n);
     let c = reference.c;
     let scale = dt * dt / (c * n0);
-    let matrix = assemble(&jac, &cols, &inv_rho, scale);
+    let matrix = assemble(
+        &jac,
+        &cols,
+        &inv_rho,
+        scale,
+        p.stabilization.compressibility,
+    );
     // The walls' known part p_w⁰ = Σ_k a_wk ρ_k g·(r_w − r_k) and the push δr⁰ it gives the
     // fluid beside them, applied before the constraint is solved.
     let wall_offset = walls.hydrostatic(kind, &pair_lists, pos, per, p);
@@ -540,14 +546,18 @@ fn active_set<V>(
     Ok((x, report))
 }
 
-/// K = scale · J M⁻¹ Jᵀ (CSR, sorted columns): row r sums over its movers m and their
+/// K = scale · J M⁻¹ Jᵀ + κ I (CSR, sorted columns): row r sums over its movers m and their
 /// rows l, (1/ρ_m) ∂c_r/∂r_m · ∂c_l/∂r_m, in a fixed order (the same bits on any thread
-/// count), with the diagonal shifted by [`DIAGONAL_SHIFT`].
+/// count), with the diagonal shifted by [`DIAGONAL_SHIFT`]. κ, the water's compressibility
+/// (1/Pa), is the constraint's compliance: the rows then leave (n − n0)/n0 = κ p, and a
+/// uniform pressure, which exerts no force on a full lattice (K's null space in a closed
+/// box), compresses the water and has its level fixed.
 fn assemble<V: Vector>(
     jac: &[Vec<(usize, V)>],
     cols: &[Vec<(usize, V)>],
     inv_rho: &[f64],
     scale: f64,
+    compressibility: f64,
 ) -> CsrMatrix<f64> {
     let m = jac.len();
     // Each row accumulated densely in a scratch row (touched columns listed in the order
@@ -581,7 +591,7 @@ fn assemble<V: Vector>(
                         (
                             c,
                             if c == r {
-                                v * (1.0 + DIAGONAL_SHIFT)
+                                v * (1.0 + DIAGONAL_SHIFT) + compressibility
                             } else {
                                 v
                             },
@@ -750,7 +760,7 @@ mod tests {
         let lattice = LatticeConstants::lattice(2, d0, re);
         let dt = 1e-3;
         let scale = dt * dt / (normalisation(2, &lattice, d0) * lattice.n0);
-        let dense = nalgebra::DMatrix::from(&assemble(&jac, &cols, &inv_rho, scale));
+        let dense = nalgebra::DMatrix::from(&assemble(&jac, &cols, &inv_rho, scale, 0.0));
         // The reference: a_wk = w(r_wk) / Σ_fluid w, and ∂c_k/∂r_m by central differences.
         let w_of = |a: usize, b: usize| crate::kernel::weight((pos[a] - pos[b]).length(), re);
         let a_wk = |w: usize, k: usize| {

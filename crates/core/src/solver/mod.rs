@@ -344,9 +344,10 @@ pub enum Projection {
     /// ([`constraint_projection`]): the matrix is the constraint's response to the
     /// correction it drives, the correction the constraint's own gradient (pairwise
     /// antisymmetric), p ≥ 0 by complementarity in place of the β test. It reads the
-    /// number-density radius, the densities, the collisions of the explicit step and the
-    /// PPE's tolerance and preconditioner; the other settings of [`Stabilization`] are
-    /// the Poisson projection's and are not read.
+    /// number-density radius, the densities, the collisions of the explicit step, the
+    /// PPE's tolerance and preconditioner, and of [`Stabilization`] the compressibility
+    /// (its compliance), the constraint weight, the packing and the pressure Courant
+    /// number; the other settings are the Poisson projection's and are not read.
     NumberDensityConstraint,
 }
 
