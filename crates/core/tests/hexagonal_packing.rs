@@ -260,3 +260,51 @@ fn the_pressure_courant_number_limits_the_step() {
         }
     }
 }
+
+/// A closed still box (`captures/step-map/closed-box.toml`: 10 × 40 cm of water at d0 =
+/// 5 mm under a lid) for 0.02 s. Without a compliance a uniform pressure exerts no force
+/// on the full lattice, so nothing fixes the pressure's level: it runs away and the
+/// pressure step limit shrinks the step below `time.min_dt` within 0.005 s (measured; the
+/// run fails). With water's compressibility the box stays still: rms speed under 1 mm/s
+/// (the still-water target) and the largest pressure within 10 % of ρ g H = 3 924 Pa.
+#[test]
+fn water_compressibility_fixes_the_pressure_level_in_a_closed_box() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../captures/step-map/closed-box.toml"
+    );
+    let text = std::fs::read_to_string(file).expect("closed-box.toml");
+    let run = |kappa: &str| {
+        let t = text
+            .replace("end = 0.3", "end = 0.02")
+            .replace("interval = 0.05", "interval = 0.01")
+            .replace(
+                "scheme = \"constraint-projection-hexagonal\"",
+                &format!("scheme = \"constraint-projection-hexagonal\"\ncompressibility = {kappa}"),
+            );
+        common::run(&t, "closed box", None, 2)
+    };
+    let loose = run("0.0");
+    assert!(
+        matches!(
+            loose.end.outcome,
+            sediment_mps_core::stream::Outcome::Failed { .. }
+        ),
+        "without a compliance: {:?}",
+        loose.end.outcome
+    );
+    let water = run("0.45e-9");
+    assert_eq!(
+        water.end.outcome,
+        sediment_mps_core::stream::Outcome::Completed,
+        "{:?}",
+        water.end
+    );
+    let last = water.frames.last().unwrap();
+    let n = last.kind.iter().filter(|k| k.is_fluid()).count();
+    let rms = (last.vel[..n].iter().map(|v| v.length_squared()).sum::<f64>() / n as f64).sqrt();
+    let p_max = last.pressure[..n].iter().fold(0.0f64, |a, &b| a.max(b));
+    eprintln!("rms {rms:.2e} m/s, p max {p_max:.0} Pa");
+    assert!(rms < 1e-3, "rms speed {rms} m/s");
+    assert!((p_max / 3924.0 - 1.0).abs() < 0.1, "p max {p_max} Pa");
+}
