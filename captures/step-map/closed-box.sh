@@ -16,6 +16,10 @@ for k in 0.0 0.45e-9; do
   t=$(echo "$line" | sed -E 's/^t = ([0-9.]+) s.*/\1/')
   rms=$(echo "$line" | sed -E 's/.*rms ([0-9.]+) m\/s,.*/\1/')
   p=$(echo "$line" | sed -E 's/.*p max ([0-9]+) Pa.*/\1/')
-  outcome=$(echo "$text" | grep -q 'Completed' && echo completed || echo "$text" | grep -o 'time step [0-9.e-]* s is below the minimum' | head -1)
+  if echo "$text" | grep -q 'Completed'; then
+    outcome=completed
+  else
+    outcome="failed at t = $(echo "$text" | grep -o 'at t = [0-9.]* s: time step [0-9.e-]* s is below the minimum' | head -1 | sed 's/^at t = //')"
+  fi
   echo "$k,$t,$rms,$p,${outcome:-failed}" | tee -a "$here/closed-box.csv"
 done
