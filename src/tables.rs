@@ -121,6 +121,19 @@ fn range(values: impl IntoIterator<Item = f64>, decimals: usize) -> Vec<String> 
 pub const CLAIMS: &[Claim] = &[
     Claim {
         file: "README.md",
+        text: "(`constraint-projection-hexagonal`: {} m/s over 10 s",
+        source: "captures/validation-schemes/constraint-projection-hexagonal-at-rest/validation.json",
+        value: |root| {
+            let path = root.join(
+                "captures/validation-schemes/constraint-projection-hexagonal-at-rest/validation.json",
+            );
+            let q = "rms fluid speed, mean over the run's last half";
+            let r = reading(&read_report(&path)?, "tank-at-rest", q)?;
+            Ok(vec![format!("{:.1e}", r.measured)])
+        },
+    },
+    Claim {
+        file: "README.md",
         text: "{} s (`captures/performance/main-job.json`)",
         // Not captures/summary.json: the main job rewrites it with the user's own time.
         source: "captures/performance/main-job.json",

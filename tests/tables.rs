@@ -31,6 +31,7 @@ fn copy_of_the_sources(name: &str) -> PathBuf {
         "captures/validation/validation.json",
         "captures/validation-schemes/quiet-4d0/validation.json",
         "captures/validation-schemes/quiet-calibrated/validation.json",
+        "captures/validation-schemes/constraint-projection-hexagonal-at-rest/validation.json",
         "captures/convergence-grains/convergence.csv",
         "captures/convergence-grains/water_windows.csv",
         "captures/convergence-grains-quiet/convergence.csv",

@@ -302,7 +302,12 @@ fn water_compressibility_fixes_the_pressure_level_in_a_closed_box() {
     );
     let last = water.frames.last().unwrap();
     let n = last.kind.iter().filter(|k| k.is_fluid()).count();
-    let rms = (last.vel[..n].iter().map(|v| v.length_squared()).sum::<f64>() / n as f64).sqrt();
+    let rms = (last.vel[..n]
+        .iter()
+        .map(|v| v.length_squared())
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
     let p_max = last.pressure[..n].iter().fold(0.0f64, |a, &b| a.max(b));
     eprintln!("rms {rms:.2e} m/s, p max {p_max:.0} Pa");
     assert!(rms < 1e-3, "rms speed {rms} m/s");
