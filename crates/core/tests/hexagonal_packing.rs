@@ -207,7 +207,7 @@ fn largest_growth(stabilization: &str) -> f64 {
         dt = sim.solver.step(&mut sim.state).expect("settling").dt;
     }
     let base = sim.state.clone();
-    assert!(base.particles.kind.iter().any(|&k| k == Kind::Liquid));
+    assert!(base.particles.kind.contains(&Kind::Liquid));
     let jac = step_map::jacobian(&mut sim.solver, &base, d0, dt, 1e-6)
         .expect("the linearisation's steps");
     jac.complex_eigenvalues()
