@@ -72,8 +72,9 @@ fn weight_and_slope(cw: ConstraintWeight, r: f64, re: f64) -> (f64, f64) {
     }
 }
 
-/// The constraint's reference number density n0 and its normalisation C: the sums of its
-/// weight over the packing's lattice within re.
+/// The constraint's reference number density n0 and its normalisation C = Σ_j |w'(r_j)|
+/// r_j / D: the sums of its weight over the packing's lattice within re.
+/// Σ_j |w'| ê (ê·∇p) r = C ∇p there, so the correction is (Δt²/ρ) ∇p for a linear p.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Reference {
     pub n0: f64,
@@ -88,13 +89,8 @@ impl Reference {
         lattice: &LatticeConstants,
         d0: f64,
     ) -> Self {
-        if cw == ConstraintWeight::Paper && packing == Packing::Square {
-            // The number density's own n0 and the C the scheme has always had.
-            return Self {
-                n0: lattice.n0,
-                c: normalisation(dim, lattice, d0),
-            };
-        }
+        // With the paper's weight on the square lattice these are the number density's n0
+        // and C to the last bit (the same distances, summed in the same order).
         let re = lattice.re;
         let (mut n0, mut c) = (0.0, 0.0);
         for r in packing.neighbour_distances(dim, d0, re) {
@@ -118,25 +114,6 @@ fn slope(r: f64, re: f64) -> f64 {
         let r = r.max(1e-2 * re);
         re / (r * r)
     }
-}
-
-/// C = Σ_j |w'(r_j)| r_j / D over the lattice within re: Σ_j |w'| ê (ê·∇p) r = C ∇p there.
-pub(super) fn normalisation(dim: usize, lattice: &LatticeConstants, d0: f64) -> f64 {
-    let re = lattice.re;
-    let reach = (re / d0).ceil() as i64 + 1;
-    let depth = if dim == 3 { reach } else { 0 };
-    let mut sum = 0.0;
-    for i in -reach..=reach {
-        for j in -reach..=reach {
-            for k in -depth..=depth {
-                let r = d0 * ((i * i + j * j + k * k) as f64).sqrt();
-                if r > 0.0 && r < re {
-                    sum += slope(r, re) * r;
-                }
-            }
-        }
-    }
-    sum / dim as f64
 }
 
 /// What the projection did: the PCG iterations of all rounds, the last residual, and the
@@ -655,7 +632,9 @@ mod tests {
         for dim in [2usize, 3] {
             let d0 = 0.01;
             let lat = LatticeConstants::lattice(dim, d0, 2.1 * d0);
-            let c = normalisation(dim, &lat, d0);
+            let reference = Reference::new(ConstraintWeight::Paper, Packing::Square, dim, &lat, d0);
+            assert_eq!(reference.n0, lat.n0, "{dim}-D: the number density's own n0");
+            let c = reference.c;
             let grad = glam::DVec3::new(3.0, -7.0, if dim == 3 { 2.0 } else { 0.0 });
             let p = |x: glam::DVec3| 100.0 + grad.dot(x);
             let mut f = glam::DVec3::ZERO;
@@ -759,7 +738,8 @@ mod tests {
         let cols = columns(&jac, n);
         let lattice = LatticeConstants::lattice(2, d0, re);
         let dt = 1e-3;
-        let scale = dt * dt / (normalisation(2, &lattice, d0) * lattice.n0);
+        let c = Reference::new(ConstraintWeight::Paper, Packing::Square, 2, &lattice, d0).c;
+        let scale = dt * dt / (c * lattice.n0);
         let dense = nalgebra::DMatrix::from(&assemble(&jac, &cols, &inv_rho, scale, 0.0));
         // The reference: a_wk = w(r_wk) / Σ_fluid w, and ∂c_k/∂r_m by central differences.
         let w_of = |a: usize, b: usize| crate::kernel::weight((pos[a] - pos[b]).length(), re);
