@@ -40,6 +40,14 @@ impl Packing {
         }
     }
 
+    /// The distance between neighbouring rows: d0, or √3/2 a on the triangular lattice.
+    pub fn row_spacing(self, d0: f64) -> f64 {
+        match self {
+            Packing::Square => d0,
+            Packing::Hexagonal => 0.75f64.sqrt() * self.spacing(d0),
+        }
+    }
+
     /// The site (i, j, k) of the lattice anchored at the origin: on the square lattice
     /// the centre of the d0 cell (i, j, k); on the triangular one row j at (j + ½) √3/2 a,
     /// its sites at (i + ¼ + ½ (j mod 2)) a, so that the sites next to a wall at x = 0 sit
@@ -55,11 +63,23 @@ impl Packing {
                 let a = self.spacing(d0);
                 [
                     (i as f64 + 0.25 + 0.5 * j.rem_euclid(2) as f64) * a,
+                    // (j + ½) √3/2 a, in the order that has always laid the sites out.
                     (j as f64 + 0.5) * 0.75f64.sqrt() * a,
                     0.0,
                 ]
             }
         }
+    }
+
+    /// The indices (i, j) of the site of the 2-D lattice nearest to (x, y): the inverse
+    /// of [`Packing::site`].
+    pub fn index_of(self, d0: f64, x: f64, y: f64) -> (i64, i64) {
+        let j = (y / self.row_spacing(d0) - 0.5).round() as i64;
+        let shift = match self {
+            Packing::Square => 0.5,
+            Packing::Hexagonal => 0.25 + 0.5 * j.rem_euclid(2) as f64,
+        };
+        ((x / self.spacing(d0) - shift).round() as i64, j)
     }
 
     /// The distances from a site to the other sites within `re` (and a ring more), in

@@ -151,7 +151,7 @@ impl Scenario {
             Packing::Hexagonal => {
                 let packing = Packing::Hexagonal;
                 let a = packing.spacing(d0);
-                let dy = 0.75f64.sqrt() * a;
+                let dy = packing.row_spacing(d0);
                 let rows = ((y[0] / dy - 0.5).floor() as i64 - 1)..=((y[1] / dy).ceil() as i64 + 1);
                 let mut out = Vec::new();
                 for j in rows {

@@ -696,12 +696,7 @@ fn hexagonal_faces<V: Vector>(parts: &mut Particles<V>, d0: f64) {
     use std::collections::HashSet;
     let packing = crate::kernel::Packing::Hexagonal;
     let a = packing.spacing(d0);
-    let dy = 0.75f64.sqrt() * a;
-    let index = |x: V| -> (i64, i64) {
-        let j = (x.y() / dy - 0.5).round() as i64;
-        let i = (x.x() / a - 0.25 - 0.5 * j.rem_euclid(2) as f64).round() as i64;
-        (i, j)
-    };
+    let index = |x: V| packing.index_of(d0, x.x(), x.y());
     let occupied: HashSet<(u32, (i64, i64))> = (0..parts.len())
         .filter(|&i| parts.body[i] != NO_BODY)
         .map(|i| (parts.body[i], index(parts.rest[i])))
