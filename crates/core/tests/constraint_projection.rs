@@ -5,11 +5,10 @@
 
 mod common;
 
-use common::{Lcg, builtin, run};
+use common::{Lcg, builtin, largest_step_map_growth, run, still_column_16cm};
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
 use sediment_mps_core::solver::State;
-use sediment_mps_core::step_map;
 use sediment_mps_core::stream::Outcome;
 use sediment_mps_core::validation::Status;
 use sediment_mps_core::validation::cases::{hydrostatic, tank_at_rest};
@@ -143,40 +142,10 @@ fn the_constraint_projection_gives_the_same_bits_on_any_thread_count() {
 /// step (measured 1.0645 here; docs/constraint-projection.md).
 #[test]
 fn the_step_map_of_a_shallow_column_grows_no_faster_than_measured() {
-    let text = r#"
-name = "16 x 5 cm column"
-[physics]
-d0 = 0.01
-[time]
-end = 1.0
-[tank]
-width = 0.16
-height = 0.20
-[[blocks]]
-phase = "liquid"
-x = [0.0, 0.16]
-y = [0.0, 0.05]
-[stabilization]
-scheme = "constraint-projection"
-[ppe]
-tolerance = 1e-12
-preconditioner = "envelope-cholesky"
-"#;
-    let scenario = Scenario::from_toml(text, "column").expect("valid scenario");
-    let d0 = scenario.physics.d0;
-    let mut sim = Simulation::new(scenario.setup());
-    let mut dt = 0.0;
-    for _ in 0..50 {
-        dt = sim.solver.step(&mut sim.state).expect("settling").dt;
-    }
-    let base = sim.state.clone();
-    let jac = step_map::jacobian(&mut sim.solver, &base, d0, dt, 1e-6)
-        .expect("the linearisation's steps");
-    let largest = jac
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
+    let largest = largest_step_map_growth(&still_column_16cm(
+        0.05,
+        "scheme = \"constraint-projection\"",
+    ));
     eprintln!("largest |μ| = {largest:.6}");
     assert!(largest <= 1.08, "largest |μ| = {largest}");
 }

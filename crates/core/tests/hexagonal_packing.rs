@@ -6,37 +6,10 @@
 
 mod common;
 
-use common::error_of;
+use common::{error_of, largest_step_map_growth, still_column_16cm as column};
 use sediment_mps_core::kernel::{LatticeConstants, Packing, weight};
 use sediment_mps_core::scenario::Scenario;
 use sediment_mps_core::simulation::Simulation;
-use sediment_mps_core::solver::Kind;
-use sediment_mps_core::step_map;
-
-/// A tank 16 cm wide with water `depth` deep at d0 = 1 cm, under `stabilization`.
-fn column(depth: f64, stabilization: &str) -> String {
-    format!(
-        r#"
-name = "column"
-[physics]
-d0 = 0.01
-[time]
-end = 1.0
-[tank]
-width = 0.16
-height = 0.20
-[[blocks]]
-phase = "liquid"
-x = [0.0, 0.16]
-y = [0.0, {depth}]
-[stabilization]
-{stabilization}
-[ppe]
-tolerance = 1e-12
-preconditioner = "envelope-cholesky"
-"#
-    )
-}
 
 const HEXAGONAL: &str = "scheme = \"constraint-projection-hexagonal\"";
 
@@ -196,26 +169,6 @@ packing = "hexagonal"
     assert!(e.contains("packing") && e.contains("hexagonal"), "{e}");
 }
 
-/// The largest |μ| of the step map of a 16 × 5 cm column at rest after 50 steps
-/// (`step_map::jacobian`, as `examples/step_map_spectrum.rs`).
-fn largest_growth(stabilization: &str) -> f64 {
-    let scenario = Scenario::from_toml(&column(0.05, stabilization), "column").unwrap();
-    let d0 = scenario.physics.d0;
-    let mut sim = Simulation::new(scenario.setup());
-    let mut dt = 0.0;
-    for _ in 0..50 {
-        dt = sim.solver.step(&mut sim.state).expect("settling").dt;
-    }
-    let base = sim.state.clone();
-    assert!(base.particles.kind.contains(&Kind::Liquid));
-    let jac = step_map::jacobian(&mut sim.solver, &base, d0, dt, 1e-6)
-        .expect("the linearisation's steps");
-    jac.complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
-}
-
 /// The target of a step that amplifies nothing at rest: the largest |μ| at most 1 + 1e-4,
 /// no mode growing by more than 1e-4 per step (measured 0.99986 on the 16 × 10 cm column,
 /// docs/step-map.md). The same weight on the
@@ -223,9 +176,11 @@ fn largest_growth(stabilization: &str) -> f64 {
 /// column, docs/step-map.md): the packing, not the weight alone, removes the growth.
 #[test]
 fn the_step_map_of_the_hexagonal_constraint_projection_amplifies_nothing() {
-    let hexagonal = largest_growth(HEXAGONAL);
-    let square =
-        largest_growth("scheme = \"constraint-projection\"\nconstraint_weight = \"power-6\"");
+    let hexagonal = largest_step_map_growth(&column(0.05, HEXAGONAL));
+    let square = largest_step_map_growth(&column(
+        0.05,
+        "scheme = \"constraint-projection\"\nconstraint_weight = \"power-6\"",
+    ));
     eprintln!("largest |μ|: hexagonal {hexagonal:.6}, square {square:.6}");
     assert!(
         hexagonal <= 1.0 + 1e-4,

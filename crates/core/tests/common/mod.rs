@@ -69,3 +69,55 @@ pub fn assert_mentions(msg: &str, parts: &[&str]) {
         assert!(msg.contains(p), "{msg:?} does not mention {p:?}");
     }
 }
+
+/// A still column 16 cm wide and `depth` deep at d0 = 1 cm (a tank 20 cm high, 1 s) under
+/// the `[stabilization]` lines `stabilization`, its PPE solved to 1e-12 by the envelope
+/// Cholesky factor, as the step map needs.
+pub fn still_column_16cm(depth: f64, stabilization: &str) -> String {
+    format!(
+        r#"
+name = "column"
+[physics]
+d0 = 0.01
+[time]
+end = 1.0
+[tank]
+width = 0.16
+height = 0.20
+[[blocks]]
+phase = "liquid"
+x = [0.0, 0.16]
+y = [0.0, {depth}]
+[stabilization]
+{stabilization}
+[ppe]
+tolerance = 1e-12
+preconditioner = "envelope-cholesky"
+"#
+    )
+}
+
+/// The largest |μ| of the step map of a scenario (TOML text) with fluid after 50 steps from
+/// its start (`step_map::jacobian` by central differences of ±1e-6 d0, as
+/// `examples/step_map_spectrum.rs`).
+pub fn largest_step_map_growth(text: &str) -> f64 {
+    let scenario = Scenario::from_toml(text, "step map").expect("valid scenario");
+    let d0 = scenario.physics.d0;
+    let mut sim = Simulation::new(scenario.setup());
+    let mut dt = 0.0;
+    for _ in 0..50 {
+        dt = sim.solver.step(&mut sim.state).expect("settling").dt;
+    }
+    let base = sim.state.clone();
+    assert!(
+        base.particles
+            .kind
+            .contains(&sediment_mps_core::solver::Kind::Liquid)
+    );
+    let jac = sediment_mps_core::step_map::jacobian(&mut sim.solver, &base, d0, dt, 1e-6)
+        .expect("the linearisation's steps");
+    jac.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
