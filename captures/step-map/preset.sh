@@ -7,6 +7,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 cargo build --release -q -p sediment-mps-core --example step_map_spectrum
+source "$here/spectrum-row.sh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "scenario,scheme,settle_steps,largest_abs_mu,arg_mu,modes_above_1,surface_share" > "$here/preset.csv"
@@ -14,10 +15,5 @@ for file in crates/core/examples/column-16x10.toml assets/scenarios/hydrostatic.
   f="$tmp/$(basename "$file")"
   cat "$file" > "$f"
   printf '[stabilization]\nscheme = "constraint-projection-hexagonal"\n[ppe]\npreconditioner = "envelope-cholesky"\n' >> "$f"
-  text=$(target/release/examples/step_map_spectrum "$f" 50 2>&1)
-  mu=$(echo "$text" | grep -m1 -E '^  \|μ\| =' | awk '{print $3}')
-  arg=$(echo "$text" | grep -m1 -E '^  \|μ\| =' | awk '{print $6}')
-  above=$(echo "$text" | grep -E 'eigenvalues have' | awk '{print $1}')
-  surf=$(echo "$text" | grep -E 'weight on the' | sed -E 's/.*particles ([0-9.]+),.*/\1/')
-  echo "$(basename "$file"),constraint-projection-hexagonal,50,$mu,$arg,$above,$surf" | tee -a "$here/preset.csv"
+  echo "$(basename "$file"),constraint-projection-hexagonal,50,$(spectrum_row "$f" 50)" | tee -a "$here/preset.csv"
 done

@@ -6,7 +6,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 cargo build --release -q -p sediment-mps-core --example step_map_spectrum
-bin=target/release/examples/step_map_spectrum
+source "$here/spectrum-row.sh"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 out="$here/sweep.csv"
@@ -16,14 +16,7 @@ one() { # packing weight re settle [relaxed jitter]
   sed "s/^d0 = 0.01$/d0 = 0.01\nre_number_density = $3/" crates/core/examples/column-16x10.toml > "$f"
   [ "$3" = "2.1" ] || sed -i "s/^height = 0.20$/height = 0.20\nwall_layers = 6/" "$f"
   printf '[stabilization]\nscheme = "constraint-projection"\npacking = "%s"\nconstraint_weight = "%s"\n[ppe]\npreconditioner = "envelope-cholesky"\n' "$1" "$2" >> "$f"
-  local text
-  text=$("$bin" "$f" "$4" 1e-6 "${5:-no}" "${6:-0}" 2>&1)
-  local mu arg above surf
-  mu=$(echo "$text" | grep -m1 -E '^  \|μ\| =' | awk '{print $3}')
-  arg=$(echo "$text" | grep -m1 -E '^  \|μ\| =' | awk '{print $6}')
-  above=$(echo "$text" | grep -E 'eigenvalues have' | awk '{print $1}')
-  surf=$(echo "$text" | grep -E 'weight on the' | sed -E 's/.*particles ([0-9.]+),.*/\1/')
-  echo "$1,$2,$3,$4${5:+ $5 $6},$mu,$arg,$above,$surf" | tee -a "$out"
+  echo "$1,$2,$3,$4${5:+ $5 $6},$(spectrum_row "$f" "$4" "${5:-no}" "${6:-0}")" | tee -a "$out"
 }
 for packing in square hexagonal; do
   for weight in paper power-3 power-4 power-5 power-6 power-8 power-10; do
