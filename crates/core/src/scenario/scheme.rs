@@ -46,7 +46,7 @@ pub const SCHEMES: &[Scheme] = &[
     },
     Scheme {
         name: "constraint-projection-hexagonal",
-        summary: "the constraint projection on a triangular packing with the weight (1 − r/re)⁶: a step that amplifies nothing; 2-D, no bodies",
+        summary: "the constraint projection on a triangular packing with the weight (1 − r/re)⁶: a step that amplifies nothing; 2-D only",
         settings: include_str!("../../../../assets/schemes/constraint-projection-hexagonal.toml"),
     },
 ];
